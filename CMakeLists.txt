@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.25)
+project(fge VERSION 0.1.0 LANGUAGES CXX)
+
+# fge: fast graspability evaluation (Domae et al.) as a benchmark and research harness.
+# One build; variants are options, never edits.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FGE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(FGE_BUILD_BENCH "Build the Google Benchmark suites" ON)
+option(FGE_NATIVE "Compile everything for this machine's CPU (-march=native); off by default so binaries stay portable" OFF)
+option(FGE_SIMD_DISPATCH "Compile AVX2 / AVX-512 kernel variants, chosen at run time by CPU detection" ON)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(FGE_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# OpenCV: only core, imgproc and imgcodecs. Their Debian -dev packages ship no CMake config (that
+# comes with the whole libopencv-dev stack), so find the three libraries by hand.
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+add_library(fge_opencv INTERFACE)
+target_include_directories(fge_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+foreach(component core imgproc imgcodecs)
+  find_library(OPENCV_${component}_LIBRARY opencv_${component} REQUIRED)
+  target_link_libraries(fge_opencv INTERFACE ${OPENCV_${component}_LIBRARY})
+endforeach()
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(embree 3.13 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+
+# SuiteSparse on Debian 12 ships no CMake package: find CHOLMOD by hand.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+add_library(fge_cholmod INTERFACE)
+target_include_directories(fge_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(fge_cholmod INTERFACE ${CHOLMOD_LIBRARY})
+
+# Bullet's Debian CMake config sets variables rather than targets.
+find_package(Bullet REQUIRED)
+add_library(fge_bullet INTERFACE)
+target_include_directories(fge_bullet SYSTEM INTERFACE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
+target_link_libraries(fge_bullet INTERFACE BulletDynamics BulletCollision LinearMath)
+
+if(FGE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+if(FGE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Libraries, lowest first: core <- kernels <- pipeline <- analysis; core <- raycast_sensor <- datasets;
+# the command line on top.
+foreach(dir core kernels pipeline raycast_sensor datasets analysis apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(FGE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(FGE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,13 @@
+# Google Benchmark suites, mirroring the source layout; each prints JSON with --benchmark_format=json.
+function(fge_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE FGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+foreach(dir kernels pipeline raycast_sensor datasets)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,10 @@
+# fge_kernels: the interchangeable count kernels (one file each) and the registry by name.
+# Knows nothing of Embree, physics or files.
+add_library(fge_kernels
+  src/kernel.cpp
+  src/registry.cpp
+  src/naive.cpp
+)
+target_include_directories(fge_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(fge_kernels PUBLIC fge_core)

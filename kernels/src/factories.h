@@ -1,0 +1,12 @@
+#pragma once
+// Private: one factory per kernel file, collected by registry.cpp.
+
+#include <memory>
+
+#include "fge/kernels/kernel.h"
+
+namespace fge::kernels {
+
+std::unique_ptr<Kernel> make_naive_kernel();
+
+}  // namespace fge::kernels

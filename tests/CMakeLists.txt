@@ -1,0 +1,19 @@
+# One GoogleTest executable per library, mirroring the source layout (tests/kernels for kernels/ ...).
+include(GoogleTest)
+
+# fge_add_test_suite(NAME SOURCES... LIBS ...)
+function(fge_add_test_suite name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    FGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+endfunction()
+
+foreach(dir core kernels pipeline raycast_sensor datasets analysis apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,60 @@
+#include "fge/core/camera.h"
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "fge/core/error.h"
+
+namespace fge {
+namespace {
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(Camera, Reads_bop_camera_json) {
+  const auto path = write_temp("cam.json",
+      R"({"cx": 320.5, "cy": 240.25, "depth_scale": 0.1, "fx": 600.0, "fy": 601.0, "height": 480, "width": 640})");
+  const CameraIntrinsics c = load_camera(path);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_EQ(c.height, 480);
+  EXPECT_DOUBLE_EQ(c.fx, 600.0);
+  EXPECT_DOUBLE_EQ(c.fy, 601.0);
+  EXPECT_DOUBLE_EQ(c.cx, 320.5);
+  EXPECT_DOUBLE_EQ(c.depth_scale, 0.1);
+  save_camera(c, path);
+  const CameraIntrinsics again = load_camera(path);
+  EXPECT_DOUBLE_EQ(again.cy, 240.25);
+}
+
+TEST(Camera, Reads_a_3x3_matrix_text_file) {
+  const auto path = write_temp("k.txt", "616.5 0 311.4\n0 616.7 231.1\n0 0 1\n");
+  const CameraIntrinsics c = load_camera(path);
+  EXPECT_DOUBLE_EQ(c.fx, 616.5);
+  EXPECT_DOUBLE_EQ(c.cy, 231.1);
+  EXPECT_EQ(c.width, 0);
+}
+
+TEST(Camera, Bad_files_name_the_input) {
+  EXPECT_THROW(load_camera("/nonexistent/cam.json"), Error);
+  const auto broken = write_temp("broken.json", R"({"fx": 600, "fy": )");
+  try {
+    load_camera(broken);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.input(), broken);
+  }
+  EXPECT_THROW(load_camera(write_temp("neg.json", R"({"fx": -1, "fy": 600, "cx": 1, "cy": 1})")), Error);
+  EXPECT_THROW(load_camera(write_temp("nofx.json", R"({"fy": 600, "cx": 1, "cy": 1})")), Error);
+  EXPECT_THROW(load_camera(write_temp("str.json", R"({"fx": "600", "fy": 600, "cx": 1, "cy": 1})")), Error);
+  EXPECT_THROW(load_camera(write_temp("empty.json", "")), Error);
+  EXPECT_THROW(load_camera(write_temp("eight.txt", "1 0 1 0 1 1 0 0")), Error);
+}
+
+}  // namespace
+}  // namespace fge
