@@ -46,6 +46,9 @@ class PreparedKernel {
   // counts[i] is resized to roi.width x roi.height and receives count_i over the ROI;
   // counts[i](x - roi.x, y - roi.y) is the count at image position (x, y).
   // The ROI must lie inside the image; the image must have the prepared size.
+  // A kernel reads only image pixels inside the ROI grown by each mask's half-size (clipped to
+  // the image): the caller may leave every other pixel stale (the pipeline thresholds only that
+  // window per candidate), so a kernel must never let them influence a result.
   // Decision-only kernels throw fge::Error here (see Kernel::computes_counts()).
   virtual void count(BinaryView image, Rect roi, std::uint8_t border,
                      std::span<Image<std::int32_t>> counts) = 0;

@@ -1,0 +1,14 @@
+#pragma once
+// Each `fge` subcommand lives in its own file and registers itself on the top-level app.
+// A command's callback throws fge::Error for bad input; main() turns that into one line on
+// stderr and exit status 2.
+
+#include <CLI/CLI.hpp>
+
+namespace fge::cli {
+
+void add_grasp_command(CLI::App& app);   // cmd_grasp.cpp: depth map -> ranked grasps + overlay
+void add_render_command(CLI::App& app);  // cmd_render.cpp: one scene -> synthetic sensor frame
+void add_gen_command(CLI::App& app);     // cmd_gen.cpp: a dataset of piled scenes
+
+}  // namespace fge::cli
