@@ -8,5 +8,8 @@
 namespace fge::kernels {
 
 std::unique_ptr<Kernel> make_naive_kernel();
+std::unique_ptr<Kernel> make_fft_kernel();
+std::unique_ptr<Kernel> make_bitand_kernel();
+std::unique_ptr<Kernel> make_integral_kernel();
 
 }  // namespace fge::kernels

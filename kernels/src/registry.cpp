@@ -12,6 +12,9 @@ const std::vector<std::unique_ptr<Kernel>>& registry() {
   static const std::vector<std::unique_ptr<Kernel>> kernels = [] {
     std::vector<std::unique_ptr<Kernel>> k;
     k.push_back(make_naive_kernel());  // the reference: always first
+    k.push_back(make_fft_kernel());
+    k.push_back(make_bitand_kernel());
+    k.push_back(make_integral_kernel());
     return k;
   }();
   return kernels;
