@@ -2,6 +2,7 @@
 // Private: one factory per kernel file, collected by registry.cpp.
 
 #include <memory>
+#include <string_view>
 
 #include "fge/kernels/kernel.h"
 
@@ -11,5 +12,9 @@ std::unique_ptr<Kernel> make_naive_kernel();
 std::unique_ptr<Kernel> make_fft_kernel();
 std::unique_ptr<Kernel> make_bitand_kernel();
 std::unique_ptr<Kernel> make_integral_kernel();
+std::unique_ptr<Kernel> make_fast_kernel();
+
+// The instruction set the fast kernel picks now: "scalar", "avx2" or "avx512".
+std::string_view fast_kernel_isa();
 
 }  // namespace fge::kernels

@@ -22,6 +22,8 @@ struct Variant {
   std::string isa;  // empty: the kernel's own choice
 };
 
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.kernel << (v.isa.empty() ? "" : "@" + v.isa); }
+
 std::string variant_name(const testing::TestParamInfo<Variant>& info) {
   return info.param.kernel + (info.param.isa.empty() ? "" : "_" + info.param.isa);
 }
