@@ -1,0 +1,11 @@
+# fge_datasets: procedural parts, bins, piling by rigid-body physics (Bullet), and the dataset
+# writer/reader in BOP layout.
+add_library(fge_datasets
+  src/parts.cpp
+  src/bin.cpp
+  src/pile.cpp)
+target_include_directories(fge_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fge_datasets
+  PUBLIC fge_core fge_raycast_sensor Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE fge_bullet fge_opencv Threads::Threads)
+target_compile_definitions(fge_datasets PRIVATE FGE_VERSION_STRING="${PROJECT_VERSION}")

@@ -1,0 +1,43 @@
+#pragma once
+// The tote parts are piled into: a floor and four walls.
+// World frame (shared with the pile and the camera): z up, the top of the floor at z = 0, the
+// bin centred on the origin with its length along x.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include "fge/raycast_sensor/scene.h"
+
+namespace fge::datasets {
+
+struct BinConfig {
+  double inner_length_mm = 160.0;  // along x
+  double inner_width_mm = 120.0;   // along y
+  double wall_height_mm = 50.0;    // above the floor's top
+  double wall_thickness_mm = 5.0;
+  double floor_thickness_mm = 5.0;
+
+  void validate(const std::string& source) const;
+};
+
+// An axis-aligned box of the bin (world frame, mm).
+struct BinBox {
+  Eigen::Vector3d centre;
+  Eigen::Vector3d half_extents;
+};
+
+// Floor, two long walls (full outer length) and two short walls (between them): disjoint boxes.
+std::vector<BinBox> bin_boxes(const BinConfig& bin);
+// The same boxes as one mesh of closed, outward-oriented boxes.
+sensor::TriangleMesh make_bin_mesh(const BinConfig& bin);
+
+// True when `p` (world, mm) lies inside the bin's inner space, up to `height_above_rim_mm` above the rim.
+bool inside_bin(const BinConfig& bin, const Eigen::Vector3d& p, double height_above_rim_mm);
+
+nlohmann::json to_json(const BinConfig& bin);
+BinConfig bin_from_json(const nlohmann::json& j, const std::string& source);
+
+}  // namespace fge::datasets

@@ -1,0 +1,76 @@
+#pragma once
+// Procedural CAD parts: closed, outward-oriented triangle meshes in mm, parameterised by a few
+// dimensions, plus the convex pieces their collision shapes are built from (a nut is a ring of
+// convex segments, an L-bracket two boxes), and real parts loaded from STL.
+//
+// Part frame: z is the part's axis (nut, washer, pin, bolt, tube), the part is centred on it;
+// for boxes and brackets the origin is the centre of the bounding box.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include "fge/core/random.h"
+#include "fge/raycast_sensor/scene.h"
+
+namespace fge::datasets {
+
+// A kind of part and its dimensions (mm). Dimensions not given take the kind's defaults; see
+// part_dimension_names() for what each kind takes.
+struct PartSpec {
+  std::string kind;  // box | cylinder | nut | washer | tube | l_bracket | bolt | stl
+  std::string name{};  // model name in the dataset; defaults to kind
+  std::map<std::string, double> dimensions{};  // mm
+  std::string stl_path{};  // kind == "stl": the file (mm unless stl_scale says otherwise)
+  double stl_scale = 1.0;  // kind == "stl": file units -> mm
+  double weight = 1.0;     // relative frequency in a pile's part mix
+  // Fractional random variation of every dimension per dataset model (0 = exact dimensions).
+  double dimension_jitter = 0.0;
+};
+
+// The kinds make_part understands, and the dimension names (with defaults, mm) each takes.
+const std::vector<std::string>& part_kinds();
+std::map<std::string, double> default_dimensions(const std::string& kind);
+
+// Throws fge::Error naming `source` for an unknown kind, an unknown dimension name or an
+// impossible dimension (non-positive, hole wider than the part ...).
+void validate(const PartSpec& spec, const std::string& source);
+
+// A part ready for rendering and physics.
+struct Part {
+  sensor::TriangleMesh mesh;  // closed, counter-clockwise = outward, mm
+  // Convex point sets (part frame, mm) whose union approximates the part for collisions.
+  std::vector<std::vector<Eigen::Vector3f>> convex_pieces;
+};
+
+// Builds the part; deterministic in spec (and in `seed` when spec.dimension_jitter > 0).
+Part make_part(const PartSpec& spec, std::uint64_t seed = 0);
+
+// The exact dimensions make_part uses for spec and seed (defaults filled, jitter applied).
+std::map<std::string, double> resolved_dimensions(const PartSpec& spec, std::uint64_t seed = 0);
+
+// Mesh properties (exact for the polygonal mesh, by the divergence theorem).
+struct MeshMassProperties {
+  double volume = 0.0;                               // mm^3, > 0 for outward orientation
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // mm
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();   // about the centroid, unit density
+};
+MeshMassProperties mass_properties(const sensor::TriangleMesh& mesh);
+
+// True when every edge is shared by exactly two triangles with opposite directions (a closed,
+// consistently oriented 2-manifold).
+bool is_closed_and_consistently_oriented(const sensor::TriangleMesh& mesh);
+
+// Bounding-box extents and the largest vertex distance from the origin.
+Eigen::Vector3f mesh_min(const sensor::TriangleMesh& mesh);
+Eigen::Vector3f mesh_max(const sensor::TriangleMesh& mesh);
+float bounding_radius(const sensor::TriangleMesh& mesh);
+
+nlohmann::json to_json(const PartSpec& spec);
+PartSpec part_spec_from_json(const nlohmann::json& j, const std::string& source);
+
+}  // namespace fge::datasets

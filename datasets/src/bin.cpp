@@ -1,0 +1,85 @@
+#include "fge/datasets/bin.h"
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "fge/core/error.h"
+
+namespace fge::datasets {
+
+void BinConfig::validate(const std::string& source) const {
+  auto positive = [&](double v, const char* name) {
+    if (!std::isfinite(v) || v <= 0.0) throw Error(source + "." + name, "must be a positive number of mm");
+  };
+  positive(inner_length_mm, "inner_length_mm");
+  positive(inner_width_mm, "inner_width_mm");
+  positive(wall_height_mm, "wall_height_mm");
+  positive(wall_thickness_mm, "wall_thickness_mm");
+  positive(floor_thickness_mm, "floor_thickness_mm");
+}
+
+std::vector<BinBox> bin_boxes(const BinConfig& b) {
+  const double L = b.inner_length_mm, W = b.inner_width_mm, H = b.wall_height_mm, t = b.wall_thickness_mm;
+  const double outer_length = L + 2 * t, outer_width = W + 2 * t;
+  std::vector<BinBox> boxes;
+  boxes.push_back({{0, 0, -b.floor_thickness_mm / 2}, {outer_length / 2, outer_width / 2, b.floor_thickness_mm / 2}});
+  for (const double side : {-1.0, 1.0}) {
+    boxes.push_back({{0, side * (W + t) / 2, H / 2}, {outer_length / 2, t / 2, H / 2}});  // long walls
+    boxes.push_back({{side * (L + t) / 2, 0, H / 2}, {t / 2, W / 2, H / 2}});             // short walls
+  }
+  return boxes;
+}
+
+sensor::TriangleMesh make_bin_mesh(const BinConfig& bin) {
+  sensor::TriangleMesh mesh;
+  mesh.name = "bin";
+  // Corner k has bit 0 -> +x, bit 1 -> +y, bit 2 -> +z; faces listed counter-clockwise from outside.
+  static const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& box : bin_boxes(bin)) {
+    const int base = static_cast<int>(mesh.vertices.size());
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d s((k & 1) ? 1 : -1, (k & 2) ? 1 : -1, (k & 4) ? 1 : -1);
+      mesh.vertices.push_back((box.centre + s.cwiseProduct(box.half_extents)).cast<float>());
+    }
+    for (const auto& f : faces) {
+      mesh.triangles.emplace_back(base + f[0], base + f[1], base + f[2]);
+      mesh.triangles.emplace_back(base + f[0], base + f[2], base + f[3]);
+    }
+  }
+  return mesh;
+}
+
+bool inside_bin(const BinConfig& bin, const Eigen::Vector3d& p, double height_above_rim_mm) {
+  return std::abs(p.x()) < bin.inner_length_mm / 2 && std::abs(p.y()) < bin.inner_width_mm / 2 && p.z() > 0.0 &&
+         p.z() < bin.wall_height_mm + height_above_rim_mm;
+}
+
+nlohmann::json to_json(const BinConfig& b) {
+  return {{"inner_length_mm", b.inner_length_mm}, {"inner_width_mm", b.inner_width_mm},
+          {"wall_height_mm", b.wall_height_mm},   {"wall_thickness_mm", b.wall_thickness_mm},
+          {"floor_thickness_mm", b.floor_thickness_mm}};
+}
+
+BinConfig bin_from_json(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw Error(source, "must be an object");
+  BinConfig b;
+  for (const auto& [key, value] : j.items()) {
+    double* field = key == "inner_length_mm"      ? &b.inner_length_mm
+                    : key == "inner_width_mm"     ? &b.inner_width_mm
+                    : key == "wall_height_mm"     ? &b.wall_height_mm
+                    : key == "wall_thickness_mm"  ? &b.wall_thickness_mm
+                    : key == "floor_thickness_mm" ? &b.floor_thickness_mm
+                                                  : nullptr;
+    if (!field)
+      throw Error(source + "." + key,
+                  "unknown key (known: inner_length_mm, inner_width_mm, wall_height_mm, wall_thickness_mm, "
+                  "floor_thickness_mm)");
+    if (!value.is_number()) throw Error(source + "." + key, "must be a number (mm)");
+    *field = value.get<double>();
+  }
+  b.validate(source);
+  return b;
+}
+
+}  // namespace fge::datasets

@@ -1,0 +1,142 @@
+#include "fge/datasets/pile.h"
+
+#include <cstring>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "fge/core/error.h"
+#include "fge/core/random.h"
+
+namespace fge::datasets {
+namespace {
+
+PileConfig small_pile(int count) {
+  PileConfig config;
+  config.bin.inner_length_mm = 80;
+  config.bin.inner_width_mm = 60;
+  config.bin.wall_height_mm = 30;
+  config.parts = {PartSpec{.kind = "nut"}, PartSpec{.kind = "washer"}, PartSpec{.kind = "bolt"}};
+  config.count = count;
+  config.drop_height_mm = 5;
+  config.physics.max_steps = 600;
+  return config;
+}
+
+std::vector<Part> models_of(const PileConfig& config) {
+  std::vector<Part> models;
+  for (const auto& spec : config.parts) models.push_back(make_part(spec));
+  return models;
+}
+
+bool bitwise_equal(const Pile& a, const Pile& b) {
+  if (a.parts.size() != b.parts.size()) return false;
+  for (std::size_t i = 0; i < a.parts.size(); ++i) {
+    if (a.parts[i].model != b.parts[i].model) return false;
+    if (std::memcmp(a.parts[i].pose.matrix().data(), b.parts[i].pose.matrix().data(), sizeof(float) * 16) != 0)
+      return false;
+  }
+  return a.steps == b.steps;
+}
+
+TEST(Pile, SettlesInsideTheBinAndAtRest) {
+  const PileConfig config = small_pile(8);
+  const auto models = models_of(config);
+  const Pile pile = pile_parts(config, models, derive_key(1, 0));
+  EXPECT_TRUE(pile.settled);
+  EXPECT_EQ(pile.parts.size(), 8u) << "fell out: " << pile.fell_out;
+  for (const auto& part : pile.parts) {
+    EXPECT_LT(part.linear_speed_mm_s, config.physics.settle_linear_mm_s);
+    EXPECT_LT(part.angular_speed_rad_s, config.physics.settle_angular_rad_s);
+    float lowest = 1e9f;
+    for (const auto& v : models[part.model].mesh.vertices) {
+      const Eigen::Vector3f w = part.pose * v;
+      lowest = std::min(lowest, w.z());
+      EXPECT_LE(std::abs(w.x()), config.bin.inner_length_mm / 2 + 0.5);
+      EXPECT_LE(std::abs(w.y()), config.bin.inner_width_mm / 2 + 0.5);
+    }
+    EXPECT_GT(lowest, -0.5f) << "part sank into the floor";
+    EXPECT_LT(lowest, 3 * 10.0f) << "part floats";
+    EXPECT_TRUE(part.pose.linear().isUnitary(1e-4f));
+  }
+}
+
+TEST(Pile, SameSeedSamePosesBitForBitWhateverThread) {
+  const PileConfig config = small_pile(5);
+  const auto models = models_of(config);
+  const Pile a = pile_parts(config, models, derive_key(42, 3));
+  const Pile b = pile_parts(config, models, derive_key(42, 3));
+  Pile c;
+  std::thread worker([&] { c = pile_parts(config, models, derive_key(42, 3)); });
+  worker.join();
+  EXPECT_TRUE(bitwise_equal(a, b));
+  EXPECT_TRUE(bitwise_equal(a, c));
+  const Pile d = pile_parts(config, models, derive_key(42, 4));
+  EXPECT_FALSE(bitwise_equal(a, d));
+}
+
+TEST(Pile, PartsThatFallOutAreReplaced) {
+  // A bin barely wider than the parts and walls lower than them: some parts bounce out.
+  PileConfig config = small_pile(6);
+  config.bin.wall_height_mm = 2;
+  config.drop_height_mm = 40;
+  config.physics.max_drop_waves = 4;
+  const auto models = models_of(config);
+  const Pile pile = pile_parts(config, models, derive_key(9, 1));
+  EXPECT_EQ(pile.dropped, static_cast<int>(pile.parts.size()) + pile.fell_out);
+  for (const auto& part : pile.parts) {
+    const Eigen::Vector3f c = part.pose.translation();
+    EXPECT_LT(std::abs(c.x()), config.bin.inner_length_mm / 2);
+    EXPECT_LT(std::abs(c.y()), config.bin.inner_width_mm / 2);
+  }
+}
+
+TEST(Pile, SceneHasBinThenPartsWithInstanceIds) {
+  const PileConfig config = small_pile(3);
+  const auto models = models_of(config);
+  const Pile pile = pile_parts(config, models, derive_key(5, 0));
+  const auto scene = make_scene(config.bin, models, pile);
+  ASSERT_EQ(scene.meshes.size(), models.size() + 1);
+  ASSERT_EQ(scene.instances.size(), pile.parts.size() + 1);
+  EXPECT_EQ(scene.instances[0].instance_id, 0);
+  for (std::size_t i = 1; i < scene.instances.size(); ++i) {
+    EXPECT_EQ(scene.instances[i].instance_id, static_cast<int>(i));
+    EXPECT_EQ(scene.instances[i].mesh, pile.parts[i - 1].model + 1);
+  }
+}
+
+TEST(Pile, ConfigFromJsonValidates) {
+  const auto ok = pile_from_json(nlohmann::json::parse(R"({"count": 4, "parts": ["nut", {"kind": "washer", "weight": 2}],
+      "bin": {"inner_length_mm": 100}, "physics": {"max_steps": 50}})"), "config");
+  EXPECT_EQ(ok.count, 4);
+  EXPECT_EQ(ok.parts.size(), 2u);
+  EXPECT_EQ(ok.parts[1].weight, 2.0);
+  EXPECT_EQ(ok.bin.inner_length_mm, 100.0);
+  EXPECT_EQ(ok.physics.max_steps, 50);
+  const auto round_trip = pile_from_json(to_json(ok), "again");
+  EXPECT_EQ(to_json(round_trip), to_json(ok));
+  auto error_of = [](const char* text) -> std::string {
+    try {
+      pile_from_json(nlohmann::json::parse(text), "config");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of(R"({"count": 0})").find("config.count"), std::string::npos);
+  EXPECT_NE(error_of(R"({"cuont": 3})").find("config.cuont"), std::string::npos);
+  EXPECT_NE(error_of(R"({"parts": []})").find("config.parts"), std::string::npos);
+  EXPECT_NE(error_of(R"({"physics": {"time_step_s": -1}})").find("time_step_s"), std::string::npos);
+  EXPECT_NE(error_of(R"({"bin": {"wall_height_mm": "high"}})").find("wall_height_mm"), std::string::npos);
+  EXPECT_NE(error_of(R"({"parts": ["gear"]})").find("gear"), std::string::npos);
+}
+
+TEST(Pile, TooSmallBinIsAnError) {
+  PileConfig config = small_pile(2);
+  config.bin.inner_length_mm = 8;
+  EXPECT_THROW(pile_parts(config, models_of(config), 1), Error);
+}
+
+}  // namespace
+}  // namespace fge::datasets
