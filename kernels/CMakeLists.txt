@@ -10,6 +10,7 @@ add_library(fge_kernels
   src/integral.cpp
   src/fast.cpp
   src/fast_isa_scalar.cpp
+  src/auto.cpp
 )
 target_include_directories(fge_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "factories.h"
 
@@ -11,28 +13,31 @@ namespace {
 
 class NaivePrepared final : public PreparedKernel {
  public:
-  NaivePrepared(std::span<const Mask> masks, Size size) : masks_(masks.begin(), masks.end()), size_(size) {}
+  NaivePrepared(std::span<const Mask> masks, Size size) : size_(size) {
+    // The set pixels of each mask as offsets from its centre pixel (u - cx, v - cy).
+    for (const Mask& mask : masks) {
+      std::vector<std::pair<int, int>> offsets;
+      for (int v = 0; v < mask.height(); ++v)
+        for (int u = 0; u < mask.width(); ++u)
+          if (mask(u, v)) offsets.emplace_back(u - mask.width() / 2, v - mask.height() / 2);
+      offsets_.push_back(std::move(offsets));
+    }
+  }
 
   void count(BinaryView image, Rect roi, std::uint8_t border,
              std::span<Image<std::int32_t>> counts) override {
-    validate_run(image, size_, roi, border, counts.size(), masks_.size(), "naive");
-    for (std::size_t i = 0; i < masks_.size(); ++i) {
-      const Mask& mask = masks_[i];
-      const int cx = mask.width() / 2;
-      const int cy = mask.height() / 2;
+    validate_run(image, size_, roi, border, counts.size(), offsets_.size(), "naive");
+    for (std::size_t i = 0; i < offsets_.size(); ++i) {
       Image<std::int32_t>& out = counts[i];
       out.resize(roi.width, roi.height);
       for (int y = roi.y; y < roi.bottom(); ++y) {
         for (int x = roi.x; x < roi.right(); ++x) {
           std::int32_t sum = 0;
-          for (int v = 0; v < mask.height(); ++v) {
-            for (int u = 0; u < mask.width(); ++u) {
-              if (!mask(u, v)) continue;
-              const int ix = x + u - cx;
-              const int iy = y + v - cy;
-              const bool inside = ix >= 0 && iy >= 0 && ix < image.width && iy < image.height;
-              sum += inside ? image(ix, iy) : border;
-            }
+          for (const auto& [du, dv] : offsets_[i]) {
+            const int ix = x + du;
+            const int iy = y + dv;
+            const bool inside = ix >= 0 && iy >= 0 && ix < image.width && iy < image.height;
+            sum += inside ? image(ix, iy) : border;
           }
           out(x - roi.x, y - roi.y) = sum;
         }
@@ -41,7 +46,7 @@ class NaivePrepared final : public PreparedKernel {
   }
 
  private:
-  std::vector<Mask> masks_;
+  std::vector<std::vector<std::pair<int, int>>> offsets_;
   Size size_;
 };
 

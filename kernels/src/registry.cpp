@@ -16,6 +16,7 @@ const std::vector<std::unique_ptr<Kernel>>& registry() {
     k.push_back(make_bitand_kernel());
     k.push_back(make_integral_kernel());
     k.push_back(make_fast_kernel());
+    k.push_back(make_auto_kernel());
     return k;
   }();
   return kernels;
