@@ -64,8 +64,10 @@ endif()
 
 # Libraries, lowest first: core <- kernels <- pipeline <- analysis; core <- raycast_sensor <- datasets;
 # the command line on top.
+set(FGE_COMPONENTS "core;kernels;pipeline;raycast_sensor;datasets;analysis;apps" CACHE STRING
+    "Libraries to build (a development aid: a subset builds while another folder is mid-edit)")
 foreach(dir core kernels pipeline raycast_sensor datasets analysis apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(dir IN_LIST FGE_COMPONENTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()

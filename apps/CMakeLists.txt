@@ -1,12 +1,12 @@
 # The `fge` command line: one file per subcommand. A subcommand whose file exists is built in.
 set(fge_cli_sources fge/main.cpp fge/cmd_grasp.cpp)
 set(fge_cli_libs fge_pipeline CLI11::CLI11)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fge/cmd_render.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fge/cmd_render.cpp AND TARGET fge_raycast_sensor)
   list(APPEND fge_cli_sources fge/cmd_render.cpp)
   list(APPEND fge_cli_libs fge_raycast_sensor)
   set(fge_have_render ON)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fge/cmd_gen.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fge/cmd_gen.cpp AND TARGET fge_datasets)
   list(APPEND fge_cli_sources fge/cmd_gen.cpp)
   list(APPEND fge_cli_libs fge_datasets)
   set(fge_have_gen ON)
@@ -19,5 +19,7 @@ endif()
 if(fge_have_gen)
   target_compile_definitions(fge PRIVATE FGE_HAVE_GEN_COMMAND)
 endif()
+target_compile_definitions(fge PRIVATE FGE_VERSION="${PROJECT_VERSION}"
+  FGE_GRIPPER_DIR="${PROJECT_SOURCE_DIR}/grippers")
 # The binary lands at build/fge so the README's commands stay short.
 set_target_properties(fge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -7,7 +7,7 @@ function(fge_add_benchmark name)
 endfunction()
 
 foreach(dir kernels pipeline raycast_sensor datasets)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(dir IN_LIST FGE_COMPONENTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()

@@ -13,7 +13,7 @@ function(fge_add_test_suite name)
 endfunction()
 
 foreach(dir core kernels pipeline raycast_sensor datasets analysis apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(dir IN_LIST FGE_COMPONENTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()

@@ -3,6 +3,8 @@
 // A command's callback throws fge::Error for bad input; main() turns that into one line on
 // stderr and exit status 2.
 
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 namespace fge::cli {
@@ -10,5 +12,11 @@ namespace fge::cli {
 void add_grasp_command(CLI::App& app);   // cmd_grasp.cpp: depth map -> ranked grasps + overlay
 void add_render_command(CLI::App& app);  // cmd_render.cpp: one scene -> synthetic sensor frame
 void add_gen_command(CLI::App& app);     // cmd_gen.cpp: a dataset of piled scenes
+
+// The command line as typed, recorded in every output so a result says how it was made.
+inline std::string& invocation() {
+  static std::string line;
+  return line;
+}
 
 }  // namespace fge::cli

@@ -3,6 +3,7 @@
 
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
       "(Domae et al.). Finds ranked grasp poses for two-finger, three-finger and vacuum grippers on a\n"
       "depth map, renders synthetic structured-light frames of piled parts, and generates datasets."};
   app.require_subcommand(1);
+  for (int k = 0; k < argc; ++k) fge::cli::invocation() += (k ? " " : "") + std::string(k ? argv[k] : "fge");
   fge::cli::add_grasp_command(app);
 #ifdef FGE_HAVE_RENDER_COMMAND
   fge::cli::add_render_command(app);

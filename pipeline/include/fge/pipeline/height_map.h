@@ -1,0 +1,36 @@
+#pragma once
+// The height map W(x, y) = z_ref - z (ALGORITHM.md section 1): larger = higher = closer to the
+// sensor, in mm, with an explicit valid mask (invalid pixels are never silently 0 height).
+
+#include <cstdint>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "fge/core/image.h"
+
+namespace fge::pipeline {
+
+struct HeightMapConfig {
+  // The reference plane's depth (bin floor or far end of the working range), mm; 0 = estimate it
+  // as this percentile of the valid depth.
+  double reference_depth_mm = 0.0;
+  double reference_percentile = 99.0;
+};
+
+nlohmann::json to_json(const HeightMapConfig& c);
+void from_json(const nlohmann::json& j, HeightMapConfig& c, const std::string& source);
+
+struct HeightMap {
+  Image<float> height;          // mm above the reference plane; meaningless where !valid
+  Image<std::uint8_t> valid;    // 1 = measured
+  double reference_depth_mm = 0.0;
+  int valid_count = 0;
+};
+
+// Throws fge::Error when no pixel is valid or the configuration is nonsense.
+HeightMap make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config);
+
+// The median valid depth (the default nominal working distance for the pixel pitch).
+double median_valid_depth(const Image<float>& depth_mm);
+
+}  // namespace fge::pipeline

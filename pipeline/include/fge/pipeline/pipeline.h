@@ -1,0 +1,79 @@
+#pragma once
+// The whole method on one depth map: height map -> segmentation -> K candidates -> per
+// candidate thresholds -> counts (a kernel by name) -> graspability -> ranked grasps -> poses.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "fge/core/camera.h"
+#include "fge/core/image.h"
+#include "fge/pipeline/depth_io.h"
+#include "fge/pipeline/graspability.h"
+#include "fge/pipeline/gripper.h"
+#include "fge/pipeline/height_map.h"
+#include "fge/pipeline/pose.h"
+#include "fge/pipeline/segmentation.h"
+
+namespace fge::pipeline {
+
+struct PipelineConfig {
+  DepthInputConfig depth;
+  HeightMapConfig height_map;
+  SegmentationConfig segmentation;
+  GraspabilityConfig graspability;
+  // Nominal working distance for the pixel pitch (pitch = z / f_x); 0 = the median valid depth.
+  double working_distance_mm = 0.0;
+};
+
+nlohmann::json to_json(const PipelineConfig& c);
+// Overrides the fields present in `j` ({"depth": {...}, "height_map": {...}, ...}).
+void from_json(const nlohmann::json& j, PipelineConfig& c, const std::string& source);
+// Reads a configuration file (JSON) over the defaults; throws fge::Error naming the file.
+PipelineConfig load_pipeline_config(const std::string& path);
+
+struct Grasp {
+  int rank = 0;
+  double score = 0.0;
+  int x = 0, y = 0;
+  int orientation = 0;
+  double theta = 0.0;
+  int candidate = 0;
+  double depth_mm = 0.0;        // Z_s
+  std::string depth_source;     // "pixel" or "surface fit" (the peak pixel had no measurement)
+  double depth_below_surface_mm = 0.0;  // d_eff of eq. 2
+  GraspPose pose;
+};
+
+struct StageTimes {
+  double height_map_ms = 0, gripper_ms = 0, segmentation_ms = 0, graspability_ms = 0, total_ms = 0;
+};
+
+struct PipelineResult {
+  HeightMap height_map;
+  double pitch_mm = 0.0;
+  GripperModel gripper;
+  Segmentation segmentation;
+  std::vector<CandidateGrasp> candidates;  // one per candidate, in candidate order
+  std::vector<Grasp> grasps;               // ranked, best first
+  StageTimes times;
+};
+
+// Runs everything. `workspace_mask` may be empty. Throws fge::Error for bad input.
+PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics& camera,
+                            const GripperDescription& gripper, const PipelineConfig& config,
+                            const HandEyeCalibration& calibration = {},
+                            const Image<std::uint8_t>& workspace_mask = {});
+
+// Ranks candidate peaks into grasps with poses (best score first; ties: lower candidate id).
+std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, const Segmentation& segmentation,
+                               const Image<float>& depth_mm, const HeightMap& map, const GripperModel& gripper,
+                               const CameraIntrinsics& camera, const HandEyeCalibration& calibration);
+
+nlohmann::json grasps_to_json(const std::vector<Grasp>& grasps);
+
+// Loads a workspace mask PNG (non-zero = inside); throws fge::Error naming the file.
+Image<std::uint8_t> load_workspace_mask(const std::string& path);
+
+}  // namespace fge::pipeline

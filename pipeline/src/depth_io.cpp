@@ -1,0 +1,210 @@
+#include "fge/pipeline/depth_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "fge/core/error.h"
+
+namespace fge::pipeline {
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+std::vector<char> read_file_bytes(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path, "depth file does not exist");
+  if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a directory, not a depth file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open depth file");
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.empty()) throw Error(path, "depth file is empty");
+  return bytes;
+}
+
+double unit_to_mm(const std::string& unit, const std::string& path) {
+  if (unit == "m") return 1000.0;
+  if (unit == "mm") return 1.0;
+  throw Error(path, "float depth unit must be \"m\" or \"mm\", not \"" + unit + "\"");
+}
+
+float sanitize(double depth_mm) {
+  return (std::isfinite(depth_mm) && depth_mm > 0.0) ? static_cast<float>(depth_mm) : 0.0f;
+}
+
+// A minimal reader for NumPy's .npy format (versions 1-3): a magic string, a header dict giving
+// dtype, order and shape, then the raw array.
+Image<float> read_npy(const std::string& path, double float_to_mm, double uint16_scale) {
+  const std::vector<char> bytes = read_file_bytes(path);
+  if (bytes.size() < 10 || std::memcmp(bytes.data(), "\x93NUMPY", 6) != 0)
+    throw Error(path, "not a .npy file (bad magic)");
+  const int major = static_cast<unsigned char>(bytes[6]);
+  std::size_t header_len = 0, offset = 0;
+  if (major == 1) {
+    header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
+    offset = 10;
+  } else if (major == 2 || major == 3) {
+    if (bytes.size() < 12) throw Error(path, "truncated .npy header");
+    for (int k = 0; k < 4; ++k) header_len |= static_cast<std::size_t>(static_cast<unsigned char>(bytes[8 + k])) << (8 * k);
+    offset = 12;
+  } else {
+    throw Error(path, "unsupported .npy version " + std::to_string(major));
+  }
+  if (offset + header_len > bytes.size()) throw Error(path, "truncated .npy header");
+  const std::string header(bytes.data() + offset, header_len);
+  std::smatch m;
+  if (!std::regex_search(header, m, std::regex(R"('descr'\s*:\s*'([^']*)')")))
+    throw Error(path, ".npy header has no dtype");
+  const std::string descr = m[1];
+  if (std::regex_search(header, std::regex(R"('fortran_order'\s*:\s*True)")))
+    throw Error(path, "Fortran-ordered .npy arrays are not supported; save with C order");
+  if (!std::regex_search(header, m, std::regex(R"('shape'\s*:\s*\(\s*(\d+)\s*,\s*(\d+)\s*,?\s*\))")))
+    throw Error(path, ".npy array must be 2-D (height, width)");
+  const long long rows = std::stoll(m[1]), cols = std::stoll(m[2]);
+  if (rows <= 0 || cols <= 0 || rows > 100000 || cols > 100000) throw Error(path, ".npy array has an unusable shape");
+  std::size_t item = 0;
+  if (descr == "<f4") item = 4;
+  else if (descr == "<f8") item = 8;
+  else if (descr == "<u2") item = 2;
+  else throw Error(path, "unsupported .npy dtype '" + descr + "' (use float32, float64 or uint16)");
+  const std::size_t data_offset = offset + header_len;
+  const std::size_t need = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols) * item;
+  if (bytes.size() - data_offset < need)
+    throw Error(path, "truncated .npy data: " + std::to_string(bytes.size() - data_offset) + " of " +
+                          std::to_string(need) + " bytes");
+  Image<float> depth(static_cast<int>(cols), static_cast<int>(rows));
+  const char* src = bytes.data() + data_offset;
+  for (std::size_t k = 0; k < depth.pixels().size(); ++k) {
+    double v;
+    if (item == 4) {
+      float f;
+      std::memcpy(&f, src + 4 * k, 4);
+      v = f * float_to_mm;
+    } else if (item == 8) {
+      std::memcpy(&v, src + 8 * k, 8);
+      v *= float_to_mm;
+    } else {
+      std::uint16_t u;
+      std::memcpy(&u, src + 2 * k, 2);
+      v = u * uint16_scale;
+    }
+    depth.pixels()[k] = sanitize(v);
+  }
+  return depth;
+}
+
+Image<float> read_with_opencv(const std::string& path, const CameraIntrinsics& camera,
+                              const DepthInputConfig& config, const std::string& ext) {
+  const std::vector<char> bytes = read_file_bytes(path);
+  cv::Mat raw;
+  try {
+    raw = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())),
+                       cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  } catch (const cv::Exception& e) {
+    throw Error(path, std::string("cannot decode image: ") + e.what());
+  }
+  if (raw.empty()) throw Error(path, "cannot decode image (corrupt, truncated or not a " + ext + " file)");
+  if (raw.channels() != 1)
+    throw Error(path, "depth image must have one channel, this one has " + std::to_string(raw.channels()));
+  Image<float> depth(raw.cols, raw.rows);
+  auto fill = [&](auto to_mm) {
+    for (int y = 0; y < raw.rows; ++y)
+      for (int x = 0; x < raw.cols; ++x) depth(x, y) = sanitize(to_mm(x, y));
+  };
+  switch (raw.depth()) {
+    case CV_16U: {
+      const double scale = config.depth_scale > 0 ? config.depth_scale : camera.depth_scale;
+      fill([&](int x, int y) { return decode_depth16(raw.at<std::uint16_t>(y, x), scale); });
+      break;
+    }
+    case CV_8U:
+      fill([&](int x, int y) { return decode_depth8(raw.at<std::uint8_t>(y, x), config.range8); });
+      break;
+    case CV_32F: {
+      const double k = unit_to_mm(config.float_unit, path);
+      fill([&](int x, int y) { return raw.at<float>(y, x) * k; });
+      break;
+    }
+    case CV_64F: {
+      const double k = unit_to_mm(config.float_unit, path);
+      fill([&](int x, int y) { return raw.at<double>(y, x) * k; });
+      break;
+    }
+    default:
+      throw Error(path, "unsupported depth pixel type (use 8/16-bit unsigned or 32/64-bit float)");
+  }
+  return depth;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const DepthInputConfig& c) {
+  return {{"depth_scale", c.depth_scale},
+          {"range8_near_mm", c.range8.near_mm},
+          {"range8_far_mm", c.range8.far_mm},
+          {"float_unit", c.float_unit}};
+}
+
+void from_json(const nlohmann::json& j, DepthInputConfig& c, const std::string& source) {
+  try {
+    c.depth_scale = j.value("depth_scale", c.depth_scale);
+    c.range8.near_mm = j.value("range8_near_mm", c.range8.near_mm);
+    c.range8.far_mm = j.value("range8_far_mm", c.range8.far_mm);
+    c.float_unit = j.value("float_unit", c.float_unit);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(source, std::string("depth section: ") + e.what());
+  }
+}
+
+Image<float> load_depth(const std::string& path, const CameraIntrinsics& camera,
+                        const DepthInputConfig& config) {
+  if (config.depth_scale < 0 || !std::isfinite(config.depth_scale))
+    throw Error("--depth-scale", "must be a positive number of mm per unit");
+  if (!(config.range8.far_mm > config.range8.near_mm) || !(config.range8.near_mm >= 0))
+    throw Error("--range8", "the 8-bit working range needs 0 <= near < far");
+  const std::string ext = lower_extension(path);
+  Image<float> depth;
+  if (ext == ".npy") {
+    const double scale = config.depth_scale > 0 ? config.depth_scale : camera.depth_scale;
+    depth = read_npy(path, unit_to_mm(config.float_unit, path), scale);
+  } else if (ext == ".png" || ext == ".tif" || ext == ".tiff" || ext == ".exr") {
+    depth = read_with_opencv(path, camera, config, ext);
+  } else {
+    throw Error(path, "unknown depth format '" + ext + "' (use .png, .npy, .tif, .tiff or .exr)");
+  }
+  if ((camera.width > 0 && depth.width() != camera.width) || (camera.height > 0 && depth.height() != camera.height))
+    throw Error(path, "depth image is " + std::to_string(depth.width()) + "x" + std::to_string(depth.height()) +
+                          " but the camera file says " + std::to_string(camera.width) + "x" +
+                          std::to_string(camera.height));
+  std::vector<float> valid;
+  for (float v : depth.pixels())
+    if (v > 0.0f) valid.push_back(v);
+  if (valid.empty()) throw Error(path, "depth image has no valid pixel (all zero, NaN or negative)");
+  std::nth_element(valid.begin(), valid.begin() + valid.size() / 2, valid.end());
+  const double median = valid[valid.size() / 2];
+  if (median < 1.0 || median > 100000.0)
+    throw Error(path, "median valid depth is " + std::to_string(median) +
+                          " mm, which is implausible: check the depth unit or scale (--depth-unit, --depth-scale)");
+  return depth;
+}
+
+void save_depth_png16(const Image<float>& depth_mm, double depth_scale, const std::string& path) {
+  cv::Mat out(depth_mm.height(), depth_mm.width(), CV_16UC1);
+  for (int y = 0; y < depth_mm.height(); ++y)
+    for (int x = 0; x < depth_mm.width(); ++x) out.at<std::uint16_t>(y, x) = encode_depth16(depth_mm(x, y), depth_scale);
+  if (!cv::imwrite(path, out)) throw Error(path, "cannot write 16-bit depth PNG");
+}
+
+}  // namespace fge::pipeline

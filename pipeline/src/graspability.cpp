@@ -1,0 +1,282 @@
+#include "fge/pipeline/graspability.h"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "fge/core/error.h"
+#include "fge/kernels/registry.h"
+
+namespace fge::pipeline {
+namespace {
+
+std::vector<float> gaussian_weights(double sigma_px) {
+  if (sigma_px <= 0) return {1.0f};
+  const int r = static_cast<int>(std::ceil(3.0 * sigma_px));
+  std::vector<double> w(2 * r + 1);
+  double sum = 0;
+  for (int k = -r; k <= r; ++k) sum += w[k + r] = std::exp(-0.5 * k * k / (sigma_px * sigma_px));
+  std::vector<float> out(w.size());
+  for (std::size_t k = 0; k < w.size(); ++k) out[k] = static_cast<float>(w[k] / sum);
+  return out;
+}
+
+// Separable correlation with zero padding. The order of additions is fixed by the loops (and
+// vectorisation only runs them side by side across x), so the result is a pure function of
+// the binary input.
+void smooth(const Image<std::uint8_t>& binary, const std::vector<float>& w, Image<float>& rows, Image<float>& out) {
+  const int W = binary.width(), H = binary.height();
+  const int r = static_cast<int>(w.size() / 2);
+  rows.resize(W, H);
+  out.resize(W, H);
+  for (int y = 0; y < H; ++y) {
+    const std::uint8_t* b = binary.row(y);
+    float* dst = rows.row(y);
+    bool any = false;
+    for (int x = 0; x < W; ++x) any |= b[x] != 0;
+    if (!any) {
+      std::fill(dst, dst + W, 0.0f);
+      continue;
+    }
+    for (int x = 0; x < W; ++x) {
+      float s = 0.0f;
+      const int k0 = std::max(-r, -x), k1 = std::min(r, W - 1 - x);
+      for (int k = k0; k <= k1; ++k) s += w[k + r] * b[x + k];
+      dst[x] = s;
+    }
+  }
+  for (int y = 0; y < H; ++y) {
+    float* dst = out.row(y);
+    std::fill(dst, dst + W, 0.0f);
+    const int k0 = std::max(-r, -y), k1 = std::min(r, H - 1 - y);
+    for (int k = k0; k <= k1; ++k) {
+      const float wk = w[k + r];
+      const float* src = rows.row(y + k);
+      for (int x = 0; x < W; ++x) dst[x] += wk * src[x];
+    }
+  }
+}
+
+void check_config(const GraspabilityConfig& c) {
+  if (c.orientations < 1) throw Error("--orientations", "N must be at least 1, got " + std::to_string(c.orientations));
+  if (c.orientations > 720) throw Error("--orientations", "N must be at most 720");
+  if (c.threads < 1 || c.threads > 256) throw Error("--threads", "must be between 1 and 256");
+  if (c.kernel_threads < 1 || c.kernel_threads > 256) throw Error("--kernel-threads", "must be between 1 and 256");
+  if (!(c.gaussian_sigma_px >= 0) || c.gaussian_sigma_px > 100)
+    throw Error("--sigma", "Gaussian sigma must lie in [0, 100] pixels");
+  if (!(c.tie_tolerance >= 0)) throw Error("graspability.tie_tolerance", "must be non-negative");
+  if (!(c.vacuum_max_plane_rms_mm >= 0) || !(c.vacuum_max_tilt_deg >= 0))
+    throw Error("graspability.vacuum_*", "limits must be non-negative");
+}
+
+}  // namespace
+
+nlohmann::json to_json(const GraspabilityConfig& c) {
+  return {{"orientations", c.orientations},
+          {"kernel", c.kernel},
+          {"kernel_threads", c.kernel_threads},
+          {"threads", c.threads},
+          {"gaussian_sigma_px", c.gaussian_sigma_px},
+          {"invalid_is_collision", c.invalid_is_collision},
+          {"border_is_collision", c.border_is_collision},
+          {"floor_clearance_mm", c.floor_clearance_mm},
+          {"tie_tolerance", c.tie_tolerance},
+          {"vacuum_max_plane_rms_mm", c.vacuum_max_plane_rms_mm},
+          {"vacuum_max_tilt_deg", c.vacuum_max_tilt_deg}};
+}
+
+void from_json(const nlohmann::json& j, GraspabilityConfig& c, const std::string& source) {
+  try {
+    c.orientations = j.value("orientations", c.orientations);
+    c.kernel = j.value("kernel", c.kernel);
+    c.kernel_threads = j.value("kernel_threads", c.kernel_threads);
+    c.threads = j.value("threads", c.threads);
+    c.gaussian_sigma_px = j.value("gaussian_sigma_px", c.gaussian_sigma_px);
+    c.invalid_is_collision = j.value("invalid_is_collision", c.invalid_is_collision);
+    c.border_is_collision = j.value("border_is_collision", c.border_is_collision);
+    c.floor_clearance_mm = j.value("floor_clearance_mm", c.floor_clearance_mm);
+    c.tie_tolerance = j.value("tie_tolerance", c.tie_tolerance);
+    c.vacuum_max_plane_rms_mm = j.value("vacuum_max_plane_rms_mm", c.vacuum_max_plane_rms_mm);
+    c.vacuum_max_tilt_deg = j.value("vacuum_max_tilt_deg", c.vacuum_max_tilt_deg);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(source, std::string("graspability section: ") + e.what());
+  }
+}
+
+void threshold_contact(const HeightMap& map, double h, Rect window, Image<std::uint8_t>& contact) {
+  const float hf = static_cast<float>(h);
+  for (int y = window.y; y < window.bottom(); ++y) {
+    const float* height = map.height.row(y);
+    const std::uint8_t* valid = map.valid.row(y);
+    std::uint8_t* dst = contact.row(y);
+    for (int x = window.x; x < window.right(); ++x) dst[x] = (valid[x] && height[x] >= hf) ? 1 : 0;
+  }
+}
+
+void threshold_collision(const HeightMap& map, double h_minus_d, bool invalid_is_collision, Rect window,
+                         Image<std::uint8_t>& collision) {
+  const float hf = static_cast<float>(h_minus_d);
+  const std::uint8_t invalid = invalid_is_collision ? 1 : 0;
+  for (int y = window.y; y < window.bottom(); ++y) {
+    const float* height = map.height.row(y);
+    const std::uint8_t* valid = map.valid.row(y);
+    std::uint8_t* dst = collision.row(y);
+    for (int x = window.x; x < window.right(); ++x) dst[x] = valid[x] ? (height[x] >= hf ? 1 : 0) : invalid;
+  }
+}
+
+void gaussian_smooth(const Image<std::uint8_t>& binary, double sigma_px, Image<float>& out) {
+  Image<float> rows;
+  smooth(binary, gaussian_weights(sigma_px), rows, out);
+}
+
+struct GraspabilityEvaluator::Worker {
+  std::unique_ptr<kernels::PreparedKernel> contact_kernel;
+  std::unique_ptr<kernels::PreparedKernel> collision_kernel;
+  Image<std::uint8_t> contact_image, collision_image;  // full-size, filled per candidate window
+  std::vector<Image<std::uint8_t>> contact, collide;   // decisions per orientation
+  Image<std::uint8_t> graspable_binary;
+  Image<float> rows, smoothed;
+};
+
+GraspabilityEvaluator::GraspabilityEvaluator(const GripperModel& gripper, Size image_size,
+                                             const GraspabilityConfig& config)
+    : gripper_(gripper), size_(image_size), config_(config) {
+  check_config(config);
+  if (image_size.width <= 0 || image_size.height <= 0) throw Error("depth", "image has no pixels");
+  if (gripper.orientations() < 1) throw Error("gripper", "model has no orientation");
+  const kernels::Kernel& kernel = kernels::find_kernel(config.kernel);
+  gaussian_weights_ = gaussian_weights(config.gaussian_sigma_px);
+  kernels::KernelOptions options;
+  options.threads = config.kernel_threads;
+  for (int t = 0; t < config.threads; ++t) {
+    auto w = std::make_unique<Worker>();
+    w->contact_kernel = kernel.prepare(gripper.contact, image_size, options);
+    if (gripper.has_collision()) w->collision_kernel = kernel.prepare(gripper.collision, image_size, options);
+    w->contact_image.reset(image_size.width, image_size.height, 0);
+    w->collision_image.reset(image_size.width, image_size.height, 0);
+    w->contact.resize(gripper.orientations());
+    w->collide.resize(gripper.orientations());
+    workers_.push_back(std::move(w));
+  }
+}
+
+GraspabilityEvaluator::~GraspabilityEvaluator() = default;
+
+CandidateGrasp GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& map, const Segmentation& seg,
+                                                   const Candidate& c) const {
+  CandidateGrasp result;
+  result.candidate = c.id;
+  const GripperDescription& g = gripper_.description;
+  const bool vacuum = g.target == TargetFunction::vacuum;
+  if (vacuum) {
+    if (config_.vacuum_max_plane_rms_mm > 0 && c.plane_rms_mm > config_.vacuum_max_plane_rms_mm) {
+      result.skipped = "not flat enough for a pad: plane RMS " + std::to_string(c.plane_rms_mm) + " mm";
+      return result;
+    }
+    if (config_.vacuum_max_tilt_deg > 0 && c.tilt_deg > config_.vacuum_max_tilt_deg) {
+      result.skipped = "face tilted " + std::to_string(c.tilt_deg) + " degrees";
+      return result;
+    }
+  }
+  const Rect image{0, 0, size_.width, size_.height};
+  const int r = gripper_.radius_px();
+  const Rect roi = intersect({c.bounds.x - r, c.bounds.y - r, c.bounds.width + 2 * r, c.bounds.height + 2 * r}, image);
+  const Rect window = intersect({roi.x - r, roi.y - r, roi.width + 2 * r, roi.height + 2 * r}, image);
+  result.roi = roi;
+
+  // eq. 8-11: threshold the window, then count (as decisions) for all N orientations at once.
+  const double h = c.surface_height_mm;
+  double d = g.depth_mm;
+  if (config_.floor_clearance_mm >= 0) d = std::clamp(h - config_.floor_clearance_mm, 0.0, d);
+  result.depth_below_surface_mm = d;
+  threshold_contact(map, h, window, w.contact_image);
+  w.contact_kernel->decide(w.contact_image.view(), roi, 0, gripper_.contact_threshold, w.contact);
+  if (gripper_.has_collision() && !vacuum) {
+    threshold_collision(map, h - d, config_.invalid_is_collision, window, w.collision_image);
+    const std::vector<std::int32_t> one(gripper_.orientations(), 1);
+    w.collision_kernel->decide(w.collision_image.view(), roi, config_.border_is_collision ? 1 : 0, one, w.collide);
+  }
+
+  if (config_.keep_maps) result.graspable.reset(roi.width, roi.height, 0);
+  w.graspable_binary.resize(roi.width, roi.height);
+  double best = 0.0;
+  struct Peak { int x, y, i; double f; };
+  std::vector<Peak> peaks;
+  const double tol = config_.tie_tolerance;
+  for (int i = 0; i < gripper_.orientations(); ++i) {
+    // eq. 12: G_i = g * (T_i >= t AND NOT C_i >= 1) (multi-finger), g * (T_i >= S_t) (vacuum).
+    const std::size_t n = static_cast<std::size_t>(roi.width) * roi.height;
+    const std::uint8_t* contact = w.contact[i].data();
+    const std::uint8_t* collide = (gripper_.has_collision() && !vacuum) ? w.collide[i].data() : nullptr;
+    std::uint8_t* bin = w.graspable_binary.data();
+    bool any = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      bin[k] = (contact[k] && !(collide && collide[k])) ? 1 : 0;
+      any |= bin[k] != 0;
+    }
+    if (!any) continue;
+    smooth(w.graspable_binary, gaussian_weights_, w.rows, w.smoothed);
+    // eq. 13-14: f = G where C == 0 (multi-finger) or where the pad is full (vacuum); the
+    // search is limited to the workspace.
+    for (int y = 0; y < roi.height; ++y) {
+      const std::uint8_t* ws = seg.workspace.row(roi.y + y) + roi.x;
+      for (int x = 0; x < roi.width; ++x) {
+        const std::size_t k = static_cast<std::size_t>(y) * roi.width + x;
+        const bool allowed = vacuum ? contact[k] != 0 : !(collide && collide[k]);
+        if (!allowed || !ws[x]) continue;
+        const double f = w.smoothed.data()[k];
+        if (f <= 0.0) continue;
+        if (config_.keep_maps) result.graspable.data()[k] = 1;
+        if (f < best - tol) continue;
+        if (f > best) best = f;
+        peaks.push_back({x, y, i, f});
+      }
+    }
+    // Forget the candidates the maximum has left behind, so the list stays short.
+    std::erase_if(peaks, [&](const Peak& p) { return p.f < best - tol; });
+  }
+  std::erase_if(peaks, [&](const Peak& p) { return p.f < best - tol; });
+  if (peaks.empty()) return result;
+  // Tie rule: the peak nearest the segment's centroid; then the lower orientation, then raster order.
+  const Peak* chosen = nullptr;
+  double chosen_d2 = 0;
+  for (const Peak& p : peaks) {
+    const double dx = roi.x + p.x - c.centroid.x(), dy = roi.y + p.y - c.centroid.y();
+    const double d2 = dx * dx + dy * dy;
+    if (!chosen || d2 < chosen_d2) {
+      chosen = &p;
+      chosen_d2 = d2;
+    }
+  }
+  result.found = true;
+  result.x = roi.x + chosen->x;
+  result.y = roi.y + chosen->y;
+  result.orientation = chosen->i;
+  result.theta = gripper_.thetas[chosen->i];
+  result.score = chosen->f;
+  return result;
+}
+
+std::vector<CandidateGrasp> GraspabilityEvaluator::evaluate(const HeightMap& map, const Segmentation& seg) {
+  if (map.height.size() != size_) throw Error("depth", "height map size differs from the prepared size");
+  std::vector<CandidateGrasp> results(seg.candidates.size());
+  const int T = std::min<int>(static_cast<int>(workers_.size()), std::max<int>(1, static_cast<int>(seg.candidates.size())));
+  auto run = [&](int t) {
+    for (std::size_t k = t; k < seg.candidates.size(); k += T)
+      results[k] = evaluate_one(*workers_[t], map, seg, seg.candidates[k]);
+  };
+  if (T == 1) {
+    run(0);
+  } else {
+    std::vector<std::thread> threads;
+    for (int t = 1; t < T; ++t) threads.emplace_back(run, t);
+    run(0);
+    for (auto& th : threads) th.join();
+  }
+  return results;
+}
+
+}  // namespace fge::pipeline

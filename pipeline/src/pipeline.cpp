@@ -1,0 +1,183 @@
+#include "fge/pipeline/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "fge/core/error.h"
+
+namespace fge::pipeline {
+namespace {
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+nlohmann::json to_json(const PipelineConfig& c) {
+  return {{"depth", to_json(c.depth)},
+          {"height_map", to_json(c.height_map)},
+          {"segmentation", to_json(c.segmentation)},
+          {"graspability", to_json(c.graspability)},
+          {"working_distance_mm", c.working_distance_mm}};
+}
+
+void from_json(const nlohmann::json& j, PipelineConfig& c, const std::string& source) {
+  if (!j.is_object()) throw Error(source, "configuration must be a JSON object");
+  static const char* known[] = {"depth", "height_map", "segmentation", "graspability", "working_distance_mm"};
+  for (const auto& [key, value] : j.items()) {
+    if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) == std::end(known))
+      throw Error(source, "unknown configuration section \"" + key + "\"");
+    if (key != "working_distance_mm" && !value.is_object())
+      throw Error(source, "section \"" + key + "\" must be a JSON object");
+  }
+  if (j.contains("depth")) from_json(j.at("depth"), c.depth, source);
+  if (j.contains("height_map")) from_json(j.at("height_map"), c.height_map, source);
+  if (j.contains("segmentation")) from_json(j.at("segmentation"), c.segmentation, source);
+  if (j.contains("graspability")) from_json(j.at("graspability"), c.graspability, source);
+  if (j.contains("working_distance_mm")) {
+    if (!j.at("working_distance_mm").is_number()) throw Error(source, "working_distance_mm must be a number");
+    c.working_distance_mm = j.at("working_distance_mm").get<double>();
+  }
+}
+
+PipelineConfig load_pipeline_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path, "cannot open configuration file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path, std::string("malformed JSON: ") + e.what());
+  }
+  PipelineConfig c;
+  from_json(j, c, path);
+  return c;
+}
+
+Image<std::uint8_t> load_workspace_mask(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw Error(path, "workspace mask file does not exist");
+  cv::Mat m;
+  try {
+    m = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {
+    throw Error(path, std::string("cannot decode workspace mask: ") + e.what());
+  }
+  if (m.empty()) throw Error(path, "cannot decode workspace mask (corrupt, truncated or not an image)");
+  Image<std::uint8_t> mask(m.cols, m.rows);
+  int inside = 0;
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x) inside += mask(x, y) = m.at<std::uint8_t>(y, x) ? 1 : 0;
+  if (inside == 0) throw Error(path, "workspace mask is empty (no non-zero pixel)");
+  return mask;
+}
+
+std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, const Segmentation& segmentation,
+                               const Image<float>& depth_mm, const HeightMap& map, const GripperModel& gripper,
+                               const CameraIntrinsics& camera, const HandEyeCalibration& calibration) {
+  std::vector<Grasp> grasps;
+  for (const CandidateGrasp& c : candidates) {
+    if (!c.found) continue;
+    Grasp g;
+    g.score = c.score;
+    g.x = c.x;
+    g.y = c.y;
+    g.orientation = c.orientation;
+    g.theta = c.theta;
+    g.candidate = c.candidate;
+    const float z = depth_mm(c.x, c.y);
+    if (z > 0.0f && std::isfinite(z)) {
+      g.depth_mm = z;
+      g.depth_source = "pixel";
+    } else {
+      // The peak lies on a pixel without measurement (e.g. a two-finger gap over a shadow):
+      // take the candidate's fitted surface there.
+      const Candidate& cand = segmentation.candidates.at(c.candidate);
+      g.depth_mm = map.reference_depth_mm - cand.height_at(c.x, c.y);
+      g.depth_source = "surface fit";
+    }
+    g.depth_below_surface_mm = c.depth_below_surface_mm;
+    g.pose = grasp_pose(g.x, g.y, g.theta, g.depth_mm, c.depth_below_surface_mm, camera, calibration);
+    grasps.push_back(g);
+  }
+  std::stable_sort(grasps.begin(), grasps.end(), [](const Grasp& a, const Grasp& b) {
+    if (a.score != b.score) return a.score > b.score;
+    return a.candidate < b.candidate;
+  });
+  for (std::size_t k = 0; k < grasps.size(); ++k) grasps[k].rank = static_cast<int>(k) + 1;
+  return grasps;
+}
+
+PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics& camera_in,
+                            const GripperDescription& gripper, const PipelineConfig& config,
+                            const HandEyeCalibration& calibration, const Image<std::uint8_t>& workspace_mask) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (depth_mm.empty()) throw Error("depth", "image has no pixels");
+  CameraIntrinsics camera = camera_in;
+  if (camera.width == 0 && camera.height == 0) {
+    camera.width = depth_mm.width();
+    camera.height = depth_mm.height();
+  }
+  if (camera.width != depth_mm.width() || camera.height != depth_mm.height())
+    throw Error("depth", "image is " + std::to_string(depth_mm.width()) + "x" + std::to_string(depth_mm.height()) +
+                             " but the camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
+  if (!std::isfinite(config.working_distance_mm) || config.working_distance_mm < 0)
+    throw Error("--working-distance", "must be a positive distance in mm (or 0 for the median depth)");
+  PipelineResult r;
+  r.height_map = make_height_map(depth_mm, config.height_map);
+  r.times.height_map_ms = elapsed_ms(t0);
+
+  auto t = std::chrono::steady_clock::now();
+  const double z_nominal = config.working_distance_mm > 0 ? config.working_distance_mm : median_valid_depth(depth_mm);
+  r.pitch_mm = z_nominal / camera.fx;
+  r.gripper = build_gripper_model(gripper, r.pitch_mm, config.graspability.orientations);
+  const int mask_side = r.gripper.radius_px() * 2 + 1;
+  if (mask_side > depth_mm.width() || mask_side > depth_mm.height())
+    throw Error("gripper", "its masks (" + std::to_string(mask_side) + " px across at " + std::to_string(r.pitch_mm) +
+                               " mm/px) are larger than the " + std::to_string(depth_mm.width()) + "x" +
+                               std::to_string(depth_mm.height()) + " image");
+  r.times.gripper_ms = elapsed_ms(t);
+
+  t = std::chrono::steady_clock::now();
+  r.segmentation = segment(r.height_map, config.segmentation, workspace_mask, r.pitch_mm);
+  r.times.segmentation_ms = elapsed_ms(t);
+
+  t = std::chrono::steady_clock::now();
+  GraspabilityEvaluator evaluator(r.gripper, depth_mm.size(), config.graspability);
+  r.candidates = evaluator.evaluate(r.height_map, r.segmentation);
+  r.grasps = rank_grasps(r.candidates, r.segmentation, depth_mm, r.height_map, r.gripper, camera, calibration);
+  r.times.graspability_ms = elapsed_ms(t);
+  r.times.total_ms = elapsed_ms(t0);
+  return r;
+}
+
+nlohmann::json grasps_to_json(const std::vector<Grasp>& grasps) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Grasp& g : grasps) {
+    nlohmann::json rot = nlohmann::json::array();
+    for (int i = 0; i < 3; ++i)
+      rot.push_back({g.pose.world_rotation(i, 0), g.pose.world_rotation(i, 1), g.pose.world_rotation(i, 2)});
+    out.push_back({{"rank", g.rank},
+                   {"score", g.score},
+                   {"pixel", {g.x, g.y}},
+                   {"orientation", g.orientation},
+                   {"theta_rad", g.theta},
+                   {"candidate", g.candidate},
+                   {"depth_mm", g.depth_mm},
+                   {"depth_source", g.depth_source},
+                   {"depth_below_surface_mm", g.depth_below_surface_mm},
+                   {"sensor_position_mm", {g.pose.sensor_mm.x(), g.pose.sensor_mm.y(), g.pose.sensor_mm.z()}},
+                   {"world_position_mm", {g.pose.world_mm.x(), g.pose.world_mm.y(), g.pose.world_mm.z()}},
+                   {"world_rotation", rot},
+                   {"yaw_rad", g.pose.yaw_rad}});
+  }
+  return out;
+}
+
+}  // namespace fge::pipeline
