@@ -46,6 +46,7 @@ struct Shape {
   Kind kind = Kind::box;
   double cx = 0.0, cy = 0.0;            // centre (mm, gripper frame)
   double axis = 0.0;                    // box: angle of its first axis (rad, gripper frame)
+  double cos_axis = 1.0, sin_axis = 0.0;  // box: cached, the per-pixel test is the hot loop
   double half_a = 0.0, half_b = 0.0;    // box: half extents along / across its axis
   double r_in = 0.0, r_out = 0.0;       // disk: r_out; annulus: both
 };
@@ -56,6 +57,8 @@ Shape box(double cx, double cy, double axis, double half_a, double half_b) {
   s.cx = cx;
   s.cy = cy;
   s.axis = axis;
+  s.cos_axis = std::cos(axis);
+  s.sin_axis = std::sin(axis);
   s.half_a = half_a;
   s.half_b = half_b;
   return s;
@@ -82,14 +85,14 @@ bool inside(const Shape& s, double gx, double gy, bool closed) {
   };
   switch (s.kind) {
     case Shape::Kind::box: {
-      const double ca = std::cos(s.axis), sa = std::sin(s.axis);
+      const double ca = s.cos_axis, sa = s.sin_axis;
       const double u = px * ca + py * sa, v = -px * sa + py * ca;
       return within(std::abs(u), s.half_a) && within(std::abs(v), s.half_b);
     }
     case Shape::Kind::disk:
-      return within(std::hypot(px, py), s.r_out);
+      return within(std::sqrt(px * px + py * py), s.r_out);
     case Shape::Kind::annulus: {
-      const double r = std::hypot(px, py);
+      const double r = std::sqrt(px * px + py * py);
       return within(r, s.r_out) && within(-r, -s.r_in);
     }
   }
@@ -232,12 +235,19 @@ int tight_radius(const kernels::Mask& m) {
   return r;
 }
 
-kernels::Mask crop_centred(const kernels::Mask& m, int radius) {
+// The centred (2 radius + 1)^2 window of a square mask: crops, or pads with zeros.
+kernels::Mask recentre(const kernels::Mask& m, int radius) {
   const int r0 = m.width() / 2;
   const int side = 2 * radius + 1;
   kernels::Mask out(side, side, 0);
-  for (int y = 0; y < side; ++y)
-    for (int x = 0; x < side; ++x) out(x, y) = m(x - radius + r0, y - radius + r0);
+  for (int y = 0; y < side; ++y) {
+    const int sy = y - radius + r0;
+    if (sy < 0 || sy >= m.height()) continue;
+    for (int x = 0; x < side; ++x) {
+      const int sx = x - radius + r0;
+      if (sx >= 0 && sx < m.width()) out(x, y) = m(sx, sy);
+    }
+  }
   return out;
 }
 
@@ -561,13 +571,25 @@ GripperModel build_gripper_model(const GripperDescription& g, double pitch_mm, i
       for (const Shape& s : *shapes) reach = std::max(reach, reach_mm(s));
   }
   const double bound_px = reach / pitch_mm;
-  if (!(bound_px < max_mask_px))  // the tight mask is at least ~bound_px wide
+  // Loose pre-check before allocating the bound square (any mask reaches >= bound_px / sqrt 2).
+  if (!(bound_px < max_mask_px))
     throw Error(source, "needs masks of about " + fmt(2.0 * bound_px) + " px at pitch " + fmt(pitch_mm) +
                             " mm/px, more than max_mask_px = " + std::to_string(max_mask_px));
   const int bound = static_cast<int>(std::ceil(bound_px)) + 1;
 
   const bool has_collision = png ? !g.collision_png.empty() : !regions.collision.empty();
+  // Each orientation is cropped to its own tight square at once (memory stays N small masks),
+  // then all are padded to the common size.
   std::vector<kernels::Mask> contact, collision;
+  int radius = 0;
+  auto keep = [&](std::vector<kernels::Mask>& stack, const kernels::Mask& raster) {
+    const int r = tight_radius(raster);
+    if (2 * r + 1 > max_mask_px)
+      throw Error(source, "needs " + std::to_string(2 * r + 1) + " px masks at pitch " + fmt(pitch_mm) +
+                              " mm/px, more than max_mask_px = " + std::to_string(max_mask_px));
+    radius = std::max(radius, r);
+    stack.push_back(recentre(raster, r));
+  };
   for (double theta : model.thetas) {
     if (png) {
       // Nearest neighbour: each output pixel centre mapped back to the PNG pixel containing it.
@@ -579,8 +601,8 @@ GripperModel build_gripper_model(const GripperDescription& g, double pitch_mm, i
                  m.bits.at<std::uint8_t>(static_cast<int>(v), static_cast<int>(u)) != 0;
         };
       };
-      contact.push_back(rasterise(bound, theta, pitch_mm, png_test(contact_png)));
-      if (has_collision) collision.push_back(rasterise(bound, theta, pitch_mm, png_test(collision_png)));
+      keep(contact, rasterise(bound, theta, pitch_mm, png_test(contact_png)));
+      if (has_collision) keep(collision, rasterise(bound, theta, pitch_mm, png_test(collision_png)));
     } else {
       auto region_test = [](const std::vector<Shape>& shapes, bool closed) {
         return [&shapes, closed](double gx, double gy) {
@@ -589,26 +611,19 @@ GripperModel build_gripper_model(const GripperDescription& g, double pitch_mm, i
           return false;
         };
       };
-      contact.push_back(rasterise(bound, theta, pitch_mm, region_test(regions.contact, false)));
-      if (has_collision) collision.push_back(rasterise(bound, theta, pitch_mm, region_test(regions.collision, true)));
+      keep(contact, rasterise(bound, theta, pitch_mm, region_test(regions.contact, false)));
+      if (has_collision) keep(collision, rasterise(bound, theta, pitch_mm, region_test(regions.collision, true)));
     }
   }
 
-  int radius = 0;
-  for (const auto* stack : {&contact, &collision})
-    for (const kernels::Mask& m : *stack) radius = std::max(radius, tight_radius(m));
-  if (2 * radius + 1 > max_mask_px)
-    throw Error(source, "needs " + std::to_string(2 * radius + 1) + " px masks at pitch " + fmt(pitch_mm) +
-                            " mm/px, more than max_mask_px = " + std::to_string(max_mask_px));
-
   for (int i = 0; i < orientations; ++i) {
-    kernels::Mask contact_mask = crop_centred(contact[i], radius);
+    kernels::Mask contact_mask = recentre(contact[i], radius);
     const std::int32_t area = count_set(contact_mask);
     if (area == 0)
       throw Error(source, "the contact region has no pixel at pitch " + fmt(pitch_mm) + " mm/px (theta = " +
                               fmt(model.thetas[i]) + "): the gripper is smaller than a pixel");
     if (has_collision) {
-      kernels::Mask collision_mask = crop_centred(collision[i], radius);
+      kernels::Mask collision_mask = recentre(collision[i], radius);
       if (count_set(collision_mask) == 0)
         throw Error(source, "the collision region has no pixel at pitch " + fmt(pitch_mm) +
                                 " mm/px (theta = " + fmt(model.thetas[i]) + ")");
@@ -641,7 +656,7 @@ GripperOutline gripper_outline(const GripperModel& model, double theta) {
   auto outline = [&](const std::vector<Shape>& shapes, std::vector<std::vector<Eigen::Vector2d>>& polys) {
     for (const Shape& s : shapes) {
       if (s.kind == Shape::Kind::box) {
-        const double ca = std::cos(s.axis), sa = std::sin(s.axis);
+        const double ca = s.cos_axis, sa = s.sin_axis;
         std::vector<Eigen::Vector2d> poly;
         for (auto [a, b] : {std::pair{1.0, 1.0}, {-1.0, 1.0}, {-1.0, -1.0}, {1.0, -1.0}}) {
           const double u = a * s.half_a, v = b * s.half_b;

@@ -421,6 +421,27 @@ TEST(GripperMaskPair, Rescales_by_nearest_neighbour_and_keeps_collision) {
   EXPECT_DOUBLE_EQ(coarse.description.period_rad, 2 * kPi);
 }
 
+TEST(GripperMaskPair, Sixteen_bit_and_colour_pngs_count_any_non_zero_value) {
+  const fs::path dir = scratch_dir("depths");
+  cv::Mat deep = cv::Mat::zeros(3, 3, CV_16U);
+  deep.at<std::uint16_t>(1, 1) = 1;  // would vanish if scaled to 8 bits
+  deep.at<std::uint16_t>(0, 0) = 65535;
+  write_png(dir / "deep.png", deep);
+  cv::Mat colour = cv::Mat::zeros(3, 3, CV_8UC3);
+  colour.at<cv::Vec3b>(1, 1) = {0, 0, 1};
+  write_png(dir / "colour.png", colour);
+  for (const char* file : {"deep.png", "colour.png"}) {
+    GripperDescription g;
+    g.type = GripperType::mask_pair;
+    g.target = TargetFunction::vacuum;
+    g.contact_png = (dir / file).string();
+    g.mask_pitch_mm = 1;
+    const GripperModel m = build_gripper_model(g, 1.0, 1);
+    EXPECT_TRUE(at(m.contact[0], 0, 0)) << file;
+    EXPECT_EQ(m.contact_area[0], std::string(file) == "deep.png" ? 2 : 1) << file;
+  }
+}
+
 TEST(GripperMaskPair, Bad_pngs_throw_naming_the_file) {
   const fs::path dir = scratch_dir("badpng");
   cv::Mat good = cv::Mat::zeros(7, 7, CV_8U);
@@ -487,6 +508,13 @@ TEST(GripperJson, Parses_a_two_finger_gripper_with_defaults) {
   EXPECT_DOUBLE_EQ(g.opening_mm, 24);
   EXPECT_EQ(g.contact_min_count, 1);
   EXPECT_DOUBLE_EQ(g.period_rad, 0.0);  // default, resolved by build_gripper_model
+}
+
+TEST(GripperJson, Comments_are_allowed) {
+  json j = two_finger_json();
+  j["comment"] = "a note";
+  j["_origin"] = "catalogue page 12";
+  EXPECT_NO_THROW(gripper_from_json(j, "c.json"));
 }
 
 TEST(GripperJson, Target_defaults_from_the_type) {
@@ -671,6 +699,21 @@ TEST(GripperExamples, Two_finger_and_vacuum_match_the_paper_sizes) {
   EXPECT_EQ(v.type, GripperType::vacuum);
   EXPECT_EQ(v.target, TargetFunction::vacuum);
   EXPECT_DOUBLE_EQ(v.depth_mm, 0.0);
+}
+
+TEST(GripperExamples, Shipped_mask_pair_turns_its_plus_x_jaw_up_at_half_pi) {
+  const GripperDescription g = load_gripper((fs::path(FGE_SOURCE_DIR) / "grippers" / "mask_pair.json").string());
+  const GripperModel m = build_gripper_model(g, g.mask_pitch_mm, 4);  // 0, pi/2, pi, 3 pi/2
+  // The moving jaw spans PNG columns +10..+17 around the centre row.
+  EXPECT_TRUE(at(m.collision[0], 13, 0));
+  EXPECT_FALSE(at(m.collision[0], 0, -13));
+  EXPECT_TRUE(at(m.collision[1], 0, -13));
+  EXPECT_FALSE(at(m.collision[1], 13, 0));
+  EXPECT_TRUE(at(m.collision[2], -13, 0));
+  EXPECT_TRUE(at(m.collision[3], 0, 13));
+  // No symmetry: the four orientations differ.
+  EXPECT_NE(m.collision[0], m.collision[2]);
+  EXPECT_NE(m.collision[1], m.collision[3]);
 }
 
 TEST(GripperOutline, Uses_the_mask_convention) {

@@ -65,6 +65,8 @@ struct GripperDescription {
 
   // Rotational symmetry period in radians: pi (two-finger), 2 pi / 3 (three-finger),
   // 2 pi (mask pair unless declared), any (vacuum disk).
+  // 0 = the type's default (vacuum: 2 pi); build_gripper_model stores the period it used in
+  // GripperModel::description.
   double period_rad = 0.0;
 };
 
@@ -91,6 +93,10 @@ nlohmann::json to_json(const GripperDescription& g);
 
 // Rasterises the masks. Throws fge::Error for orientations < 1, a non-positive pitch, or a
 // gripper whose masks would exceed max_mask_px on a side.
+// Contact regions are open (a pixel centre on the edge of the gap is not in it), collision
+// regions closed (a centre on a finger's edge collides), so the two never share a pixel.
+// Also throws for an invalid description, a contact (or declared collision) region with no
+// pixel at this pitch, and unreadable, corrupt, even-sized or empty mask-pair PNGs.
 GripperModel build_gripper_model(const GripperDescription& g, double pitch_mm, int orientations,
                                  int max_mask_px = 1023);
 
