@@ -306,14 +306,19 @@ TEST(GripperModel, Symmetric_grippers_repeat_after_their_period) {
   t.period_rad = 2 * kPi;
   const GripperModel three = build_gripper_model(t, 0.5, 12);
   for (int i = 0; i < 4; ++i) {
-    // 120 degrees is not exact in floating point: allow a pixel or two on the boundary.
+    // 120 degrees is not exact in floating point: allow a boundary pixel or two (0 here with glibc).
     for (int k : {4, 8}) {
       int differ = 0;
       for (std::size_t p = 0; p < three.collision[i].pixels().size(); ++p)
         differ += three.collision[i].pixels()[p] != three.collision[i + k].pixels()[p];
+      for (std::size_t p = 0; p < three.contact[i].pixels().size(); ++p)
+        differ += three.contact[i].pixels()[p] != three.contact[i + k].pixels()[p];
       EXPECT_LE(differ, 4) << i << " vs " << i + k;
     }
   }
+  // Vacuum: a disk is the same at every angle.
+  const GripperModel pad = build_gripper_model(vacuum(10), 0.5, 16);
+  for (int i = 1; i < 16; ++i) EXPECT_EQ(pad.contact[i], pad.contact[0]) << i;
 }
 
 TEST(GripperModel, Building_is_deterministic) {
