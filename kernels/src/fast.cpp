@@ -202,6 +202,20 @@ class FastPrepared final : public PreparedKernel {
     }
   }
 
+  // True when the first `width` bits of every row are all 1 (dilation) or all 0 (erosion).
+  static bool saturated(const std::uint64_t* bits, int rows, std::ptrdiff_t pitch, int width, bool erosion) {
+    const int full = width / 64;
+    const std::uint64_t tail = width % 64 ? (1ull << (width % 64)) - 1 : 0;
+    for (int r = 0; r < rows; ++r) {
+      const std::uint64_t* row = bits + r * pitch;
+      std::uint64_t any = 0;  // any bit still unsaturated
+      for (int w = 0; w < full; ++w) any |= erosion ? row[w] : ~row[w];
+      if (tail) any |= (erosion ? row[full] : ~row[full]) & tail;
+      if (any) return false;
+    }
+    return true;
+  }
+
   const std::uint64_t* level(int k, bool erosion) const {
     return k == 0 ? base_plane_.data() : (erosion ? and_levels_ : or_levels_)[k].data();
   }
@@ -221,11 +235,15 @@ class FastPrepared final : public PreparedKernel {
       std::vector<std::uint64_t>& out = scratch_bits_[static_cast<std::size_t>(worker)];
       out.assign(n, erosion ? ~0ull : 0ull);
       const std::int64_t block_bit = static_cast<std::int64_t>(y0) * pitch * 64;
-      for (const RowRun& run : masks_[i].runs) {
+      const std::vector<RowRun>& runs = masks_[i].runs;
+      for (std::size_t r = 0; r < runs.size(); ++r) {
+        const RowRun& run = runs[r];
         const int k = std::bit_width(static_cast<unsigned>(run.length)) - 1;  // 2^k <= length
         const std::int64_t a = block_bit + static_cast<std::int64_t>(run.row) * pitch * 64 + run.start;
         const std::int64_t b = a + run.length - (1 << k);
         (erosion ? isa_.and_spans : isa_.or_spans)(out.data(), level(k, erosion), a, b, n);
+        // A block that is all ones (dilation) or all zeros (erosion) cannot change: stop early.
+        if (r % 8 == 7 && r + 1 < runs.size() && saturated(out.data(), rows, pitch, roi.width, erosion)) break;
       }
       for (int r = 0; r < rows; ++r)
         isa_.unpack_bits(out.data() + static_cast<std::size_t>(r) * pitch, roi.width,

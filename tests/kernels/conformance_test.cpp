@@ -282,7 +282,8 @@ TEST_P(Conformance, Empty_full_and_tiny_inputs) {
       c.border = static_cast<std::uint8_t>(border);
       // Empty and full images with empty, full and oversized masks (larger than the image).
       c.image = Image<std::uint8_t>(70, 9, fill);
-      c.masks = {Mask(5, 5, 0), Mask(3, 7, 1), Mask(129, 3, 1), Mask(21, 21, 0)};
+      // Masks of many rows let morphology stop early on a saturated image: that must be exact.
+      c.masks = {Mask(5, 5, 0), Mask(3, 7, 1), Mask(129, 3, 1), Mask(21, 21, 0), Mask(31, 31, 1)};
       c.roi = {0, 0, 70, 9};
       c.what = "filled " + std::to_string(fill);
       ASSERT_NO_FATAL_FAILURE(check(rng, c));
@@ -293,6 +294,17 @@ TEST_P(Conformance, Empty_full_and_tiny_inputs) {
       c.what = "1x1";
       ASSERT_NO_FATAL_FAILURE(check(rng, c));
     }
+  }
+  // Nearly saturated images: a few holes (or specks) that early stopping must not skip.
+  for (std::uint8_t fill : {0, 1}) {
+    Case c;
+    c.image = Image<std::uint8_t>(150, 40, fill);
+    for (int k = 0; k < 3; ++k) c.image(uniform(rng, 0, 149), uniform(rng, 0, 39)) = 1 - fill;
+    c.masks = {Mask(41, 41, 1), random_binary(rng, 33, 17, 0.9)};
+    c.roi = {0, 0, 150, 40};
+    c.border = fill;
+    c.what = "nearly uniform " + std::to_string(fill);
+    ASSERT_NO_FATAL_FAILURE(check(rng, c));
   }
   // Widths around word boundaries, ROIs of one pixel in every corner.
   for (int w : {63, 64, 65, 127, 128, 129}) {
