@@ -1,104 +1,159 @@
 // One bit a pixel, 64 pixels a word: count = sum of popcount(window word AND shifted mask word).
 // The window is packed once per call; each mask is packed in prepare() once for each of the 64
-// bit shifts a position can have inside a word, keeping only its non-zero words, so
-// count(x, y) costs one AND + popcount per non-zero mask word (about mask_height *
-// ceil(mask_width / 64 + 1)), independent of density and of the image.
+// bit shifts s a position can have inside a word, keeping only its non-zero words. All outputs
+// whose window column has the same s share those mask words and read consecutive window words,
+// so for one s and one mask word the popcounts over a block of rows are one flat loop (vectorised
+// with AVX-512 VPOPCNTDQ where present). Cost O(roi_area * mask_height * (mask_width / 64 + 1)
+// * N) popcounts, independent of density and of the image.
+// Instruction sets: baseline x86-64 (software popcount), POPCNT, AVX-512 VPOPCNTDQ, picked by
+// CPU detection or FGE_KERNEL_ISA=scalar|avx2|avx512 (avx2 = POPCNT here).
 
-#include <bit>
+#include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "factories.h"
+#include "fge/core/error.h"
 #include "window.h"
 
 namespace fge::kernels {
 namespace {
 
-// One non-zero word of a shifted mask: AND it with window word (output row start + offset).
+// One non-zero word of a shifted mask: AND it with window word (output word + offset).
 struct MaskWord {
   std::ptrdiff_t offset = 0;
   std::uint64_t bits = 0;
 };
 
-// A mask packed for one bit shift s: mask column u sits at bit s + u of its row's words.
-struct ShiftedMask {
-  std::vector<MaskWord> words;
-};
+using Accumulate = void (*)(std::uint64_t* acc, const std::uint64_t* window, const MaskWord* words,
+                            std::size_t word_count, std::size_t n);
 
-// The hot loop, cloned for CPUs with and without the POPCNT instruction (picked at load time).
-__attribute__((target_clones("popcnt", "default"))) void count_row(
-    const std::uint64_t* window_row, const ShiftedMask* shifts, int column_offset, int width,
-    std::int32_t* out) {
-  for (int x = 0; x < width; ++x) {
-    const int p = x + column_offset;  // window column of mask column 0
-    const ShiftedMask& mask = shifts[p & 63];
-    const std::uint64_t* base = window_row + (p >> 6);
-    std::int32_t sum = 0;
-    for (const MaskWord& w : mask.words) sum += __builtin_popcountll(base[w.offset] & w.bits);
-    out[x] = sum;
+// acc[j] += sum over mask words of popcount(window[j + offset] & bits), j < n; compiled three
+// times, for three instruction sets.
+#define FGE_BITAND_ACCUMULATE_BODY                                                  \
+  for (std::size_t w = 0; w < word_count; ++w) {                                    \
+    const std::uint64_t* src = window + words[w].offset;                            \
+    const std::uint64_t bits = words[w].bits;                                       \
+    for (std::size_t j = 0; j < n; ++j) acc[j] += __builtin_popcountll(src[j] & bits); \
   }
+
+void accumulate_baseline(std::uint64_t* __restrict acc, const std::uint64_t* __restrict window,
+                         const MaskWord* words, std::size_t word_count, std::size_t n) {
+  FGE_BITAND_ACCUMULATE_BODY
+}
+__attribute__((target("popcnt"))) void accumulate_popcnt(std::uint64_t* __restrict acc,
+                                                         const std::uint64_t* __restrict window,
+                                                         const MaskWord* words,
+                                                         std::size_t word_count, std::size_t n) {
+  FGE_BITAND_ACCUMULATE_BODY
+}
+__attribute__((target("avx512f,avx512vl,avx512bw,avx512vpopcntdq,popcnt"))) void accumulate_avx512(
+    std::uint64_t* __restrict acc, const std::uint64_t* __restrict window, const MaskWord* words,
+    std::size_t word_count, std::size_t n) {
+  FGE_BITAND_ACCUMULATE_BODY
+}
+#undef FGE_BITAND_ACCUMULATE_BODY
+
+Accumulate choose_accumulate() {
+  const char* forced = std::getenv("FGE_KERNEL_ISA");
+  const std::string isa = forced ? forced : "";
+  const bool has_popcnt = __builtin_cpu_supports("popcnt");
+  const bool has_avx512 = has_popcnt && __builtin_cpu_supports("avx512f") &&
+                          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vpopcntdq");
+  if (isa == "scalar") return accumulate_baseline;
+  if (isa == "avx2") {
+    if (!has_popcnt) throw Error("FGE_KERNEL_ISA=avx2", "not available (CPU lacks POPCNT)");
+    return accumulate_popcnt;
+  }
+  if (isa == "avx512") {
+    if (!has_avx512) throw Error("FGE_KERNEL_ISA=avx512", "not available (CPU lacks AVX-512 VPOPCNTDQ)");
+    return accumulate_avx512;
+  }
+  if (!isa.empty() && isa != "auto")
+    throw Error("FGE_KERNEL_ISA=" + isa, "unknown instruction set; use scalar, avx2, avx512 or auto");
+  return has_avx512 ? accumulate_avx512 : has_popcnt ? accumulate_popcnt : accumulate_baseline;
 }
 
 class BitandPrepared final : public PreparedKernel {
  public:
-  BitandPrepared(std::span<const Mask> masks, Size size)
-      : size_(size), reach_(detail::stack_reach(masks)) {
-    for (const Mask& m : masks) masks_.push_back(m);
-    // One row pitch for every ROI: the widest window this image allows, so the masks' word
-    // offsets can be fixed here, once.
-    words_per_row_ = (size.width + 2 * reach_.half_width + 63) / 64 + 1;
-    pack_masks();
+  BitandPrepared(std::span<const Mask> masks, Size size, Accumulate accumulate)
+      : size_(size), reach_(detail::stack_reach(masks)), accumulate_(accumulate) {
+    // One row pitch for every ROI (the widest window this image allows), so the masks' word
+    // offsets are fixed here, once.
+    pitch_ = (size.width + 2 * reach_.half_width + 63) / 64 + 1;
+    for (const Mask& m : masks) pack_mask(m);
   }
 
   void count(BinaryView image, Rect roi, std::uint8_t border,
              std::span<Image<std::int32_t>> counts) override {
     validate_run(image, size_, roi, border, counts.size(), masks_.size(), "bitand");
     const Rect window = detail::readable_window(roi, reach_);
-    const std::ptrdiff_t words_per_row = words_per_row_;
-    window_bits_.resize(static_cast<std::size_t>(words_per_row) * window.height);
-    detail::pack_window(image, window, border, window_bits_.data(), words_per_row);
+    // Reads run up to a row and a mask's words past the window's last row: pad.
+    window_bits_.assign(static_cast<std::size_t>(pitch_) * (window.height + 1) + 8, 0);
+    detail::pack_window(image, window, border, window_bits_.data(), pitch_);
+    const int block_rows = std::max(1, static_cast<int>(1024 / pitch_));  // 8 KiB of sums
     for (std::size_t i = 0; i < masks_.size(); ++i) {
-      const Mask& mask = masks_[i];
-      const int column_offset = reach_.half_width - mask.width() / 2;
-      const int row_offset = reach_.half_height - mask.height() / 2;
+      const PackedMask& mask = masks_[i];
       Image<std::int32_t>& out = counts[i];
       out.resize(roi.width, roi.height);
-      for (int y = 0; y < roi.height; ++y)
-        count_row(window_bits_.data() + (y + row_offset) * words_per_row, shifted_[i].data(),
-                  column_offset, roi.width, out.row(y));
-    }
-  }
-
- private:
-  void pack_masks() {
-    const std::ptrdiff_t words_per_row = words_per_row_;
-    shifted_.assign(masks_.size(), std::vector<ShiftedMask>(64));
-    for (std::size_t i = 0; i < masks_.size(); ++i) {
-      const Mask& mask = masks_[i];
-      for (int s = 0; s < 64; ++s) {
-        std::vector<MaskWord>& words = shifted_[i][s].words;
-        for (int v = 0; v < mask.height(); ++v) {
-          const int word_count = (s + mask.width() + 63) / 64;
-          for (int k = 0; k < word_count; ++k) {
-            std::uint64_t bits = 0;
-            for (int b = 0; b < 64; ++b) {
-              const int u = k * 64 + b - s;
-              if (u >= 0 && u < mask.width() && mask(u, v)) bits |= 1ull << b;
-            }
-            if (bits) words.push_back({v * words_per_row + k, bits});
+      for (int y0 = 0; y0 < roi.height; y0 += block_rows) {
+        const int rows = std::min(block_rows, roi.height - y0);
+        const std::size_t n = static_cast<std::size_t>(rows) * pitch_;
+        const std::uint64_t* base = window_bits_.data() + (y0 + mask.row_offset) * pitch_;
+        for (int s = 0; s < 64; ++s) {
+          // Output x has window column p = x + column_offset = 64 q + s.
+          const int x_first = s - mask.column_offset;  // x of q = 0
+          sums_.assign(n, 0);
+          const std::vector<MaskWord>& words = mask.shifted[s];
+          accumulate_(sums_.data(), base, words.data(), words.size(), n);
+          for (int r = 0; r < rows; ++r) {
+            std::int32_t* dst = out.row(y0 + r);
+            const std::uint64_t* src = sums_.data() + static_cast<std::size_t>(r) * pitch_;
+            for (int q = 0, x = x_first; q < pitch_; ++q, x += 64)
+              if (x >= 0 && x < roi.width) dst[x] = static_cast<std::int32_t>(src[q]);
           }
         }
       }
     }
   }
 
+ private:
+  struct PackedMask {
+    int column_offset = 0;
+    int row_offset = 0;
+    std::vector<MaskWord> shifted[64];  // for bit shift s: mask column u at bit s + u
+  };
+
+  void pack_mask(const Mask& mask) {
+    PackedMask p;
+    p.column_offset = reach_.half_width - mask.width() / 2;
+    p.row_offset = reach_.half_height - mask.height() / 2;
+    for (int s = 0; s < 64; ++s) {
+      const int word_count = (s + mask.width() + 63) / 64;
+      for (int v = 0; v < mask.height(); ++v)
+        for (int k = 0; k < word_count; ++k) {
+          std::uint64_t bits = 0;
+          for (int b = 0; b < 64; ++b) {
+            const int u = k * 64 + b - s;
+            if (u >= 0 && u < mask.width() && mask(u, v)) bits |= 1ull << b;
+          }
+          if (bits) p.shifted[s].push_back({v * pitch_ + k, bits});
+        }
+    }
+    masks_.push_back(std::move(p));
+  }
+
   Size size_;
   detail::StackReach reach_;
-  std::vector<Mask> masks_;
-  std::vector<std::vector<ShiftedMask>> shifted_;
-  std::ptrdiff_t words_per_row_ = 0;
+  Accumulate accumulate_;
+  std::ptrdiff_t pitch_ = 0;
+  std::vector<PackedMask> masks_;
   std::vector<std::uint64_t> window_bits_;
+  std::vector<std::uint64_t> sums_;
 };
 
 class BitandKernel final : public Kernel {
@@ -110,7 +165,7 @@ class BitandKernel final : public Kernel {
   std::unique_ptr<PreparedKernel> prepare(std::span<const Mask> masks, Size image_size,
                                           const KernelOptions&) const override {
     validate_masks(masks, name());
-    return std::make_unique<BitandPrepared>(masks, image_size);
+    return std::make_unique<BitandPrepared>(masks, image_size, choose_accumulate());
   }
 };
 

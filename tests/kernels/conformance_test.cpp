@@ -33,7 +33,7 @@ std::vector<Variant> all_variants() {
   for (const Kernel* k : all_kernels()) {
     if (k->name() == "naive") continue;
     out.push_back({std::string(k->name()), ""});
-    if (k->name() == "fast" || k->name() == "auto")
+    if (k->name() == "fast" || k->name() == "auto" || k->name() == "bitand")
       for (const char* isa : {"scalar", "avx2", "avx512"}) out.push_back({std::string(k->name()), isa});
   }
   return out;
