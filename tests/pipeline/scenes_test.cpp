@@ -1,0 +1,204 @@
+// Whole-pipeline scenes whose answer is known by geometry (issue 2): a box on a floor, two boxes
+// with a gap narrower than a finger, a sloped block beside a lying cylinder, and an asymmetric
+// mask pair that pins down the sign of theta.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "fge/pipeline/pipeline.h"
+#include "fge/pipeline/synthetic_scene.h"
+
+namespace fge::pipeline {
+namespace {
+
+using Kind = SyntheticObject::Kind;
+constexpr double kPi = std::numbers::pi;
+
+SyntheticScene small_scene(std::vector<SyntheticObject> objects) {
+  SyntheticScene s;
+  s.camera = default_camera();
+  s.camera.width = 240;
+  s.camera.height = 200;
+  s.camera.cx = 119.5;
+  s.camera.cy = 99.5;
+  s.floor_depth_mm = 350.0;
+  s.objects = std::move(objects);
+  return s;
+}
+
+GripperDescription two_finger() {
+  GripperDescription g;
+  g.name = "two_finger";
+  g.type = GripperType::two_finger;
+  g.target = TargetFunction::multi_finger;
+  g.depth_mm = 8;
+  g.opening_mm = 24;
+  g.finger_width_mm = 10;
+  g.finger_thickness_mm = 5;
+  return g;
+}
+
+GripperDescription vacuum() {
+  GripperDescription g;
+  g.name = "vacuum";
+  g.type = GripperType::vacuum;
+  g.target = TargetFunction::vacuum;
+  g.pad_diameter_mm = 8;
+  return g;
+}
+
+PipelineResult run(const SyntheticScene& s, const GripperDescription& g, int orientations = 8) {
+  PipelineConfig config;
+  config.graspability.orientations = orientations;
+  config.graspability.kernel = "naive";
+  config.working_distance_mm = s.floor_depth_mm;
+  config.height_map.reference_depth_mm = s.floor_depth_mm;
+  return run_pipeline(render_depth(s), s.camera, g, config);
+}
+
+// Pixel of a floor point (sensor x, y at the object's top height).
+Eigen::Vector2d pixel_of(const SyntheticScene& s, double X, double Y, double height) {
+  const double z = s.floor_depth_mm - height;
+  return {s.camera.cx + X * s.camera.fx / z, s.camera.cy + Y * s.camera.fy / z};
+}
+
+double angle_mod_pi(double a) {
+  a = std::fmod(a, kPi);
+  return a < 0 ? a + kPi : a;
+}
+
+class OneBox : public ::testing::TestWithParam<int> {};
+
+TEST_P(OneBox, Two_finger_grasps_the_centre_across_the_short_side) {
+  // A 40 x 12 x 10 mm box whose long axis points at phi; its short side points at phi + pi/2.
+  // Across the short side the fingers have 6 mm (about 10 px) of slack on each side, more than
+  // the Gaussian's 3 sigma (6 px), so the centre scores the full 1 -- as does any pose where the
+  // gap merely touches the box (t_min = 1); the tie rule then picks the pose nearest the centroid.
+  // At the centre only the aligned orientation is free: with 30 mm wide finger pads, 22.5 degrees
+  // off, the box's long edge reaches 12.7 mm > 12 mm along the closing axis inside a pad.
+  const int k = GetParam();
+  const double phi = kPi * k / 8;
+  const SyntheticScene s = small_scene({{Kind::box, 3, -2, 40, 12, 10, 0, phi}});
+  GripperDescription wide = two_finger();
+  wide.finger_width_mm = 30;
+  const PipelineResult r = run(s, wide);
+  ASSERT_EQ(r.segmentation.candidates.size(), 1u);
+  ASSERT_FALSE(r.grasps.empty());
+  const Grasp& g = r.grasps.front();
+  const Eigen::Vector2d centre = pixel_of(s, 3, -2, 10);
+  EXPECT_NEAR(g.x, centre.x(), 1.0);
+  EXPECT_NEAR(g.y, centre.y(), 1.0);
+  EXPECT_NEAR(angle_mod_pi(g.theta), angle_mod_pi(phi + kPi / 2), 1e-9) << "orientation " << g.orientation;
+  EXPECT_NEAR(g.score, 1.0, 1e-5);
+  // The pose: the box top, lowered by d (never into the floor).
+  EXPECT_NEAR(g.depth_mm, 340.0, 0.05);
+  EXPECT_NEAR(g.pose.world_mm.z(), 340.0 + 8.0, 0.05);
+  EXPECT_NEAR(g.pose.sensor_mm.x(), 3.0, 0.6);
+  EXPECT_NEAR(g.pose.sensor_mm.y(), -2.0, 0.6);
+}
+
+INSTANTIATE_TEST_SUITE_P(Angles, OneBox, ::testing::Values(0, 2, 3, 4, 7));
+
+TEST(Scenes, Vacuum_grasps_the_top_face_of_one_box) {
+  const SyntheticScene s = small_scene({{Kind::box, -4, 3, 30, 20, 12, 0, 0.4}});
+  const PipelineResult r = run(s, vacuum(), 1);
+  ASSERT_EQ(r.grasps.size(), 1u);
+  const Grasp& g = r.grasps.front();
+  const Eigen::Vector2d centre = pixel_of(s, -4, 3, 12);
+  EXPECT_NEAR(g.x, centre.x(), 1.0);
+  EXPECT_NEAR(g.y, centre.y(), 1.0);
+  EXPECT_NEAR(g.depth_mm, 338.0, 0.05);
+  EXPECT_NEAR(g.pose.world_mm.z(), 338.0, 0.05);  // d = 0 for a pad
+  EXPECT_NEAR(g.score, 1.0, 1e-5);
+}
+
+TEST(Scenes, No_two_finger_grasp_in_a_gap_narrower_than_a_finger) {
+  // Two 30 x 30 x 10 mm blocks 3 mm apart (a finger is 5 mm thick), at the image centre.
+  const SyntheticScene s = small_scene({{Kind::box, -16.5, 0, 30, 30, 10, 0, 0}, {Kind::box, 16.5, 0, 30, 30, 10, 0, 0}});
+  const PipelineResult r = run(s, two_finger());
+  ASSERT_EQ(r.segmentation.candidates.size(), 2u);
+  // The blocks are wider than the opening, so nothing can be grasped across them; and the
+  // fingers can never stand in the gap between them.
+  const double gap_left = pixel_of(s, -1.5, 0, 10).x(), gap_right = pixel_of(s, 1.5, 0, 10).x();
+  for (const CandidateGrasp& c : r.candidates) {
+    if (c.graspable.empty()) continue;
+    for (int y = 0; y < c.roi.height; ++y)
+      for (int x = 0; x < c.roi.width; ++x)
+        if (c.graspable(x, y)) {
+          const int px = c.roi.x + x, py = c.roi.y + y;
+          const bool in_gap = px > gap_left && px < gap_right && std::abs(py - 99.5) < 20;
+          EXPECT_FALSE(in_gap) << "graspable inside the gap at " << px << "," << py;
+        }
+  }
+  for (const Grasp& g : r.grasps) EXPECT_FALSE(g.x > gap_left - 2 && g.x < gap_right + 2 && std::abs(g.y - 99.5) < 20);
+}
+
+TEST(Scenes, Vacuum_prefers_the_flat_sloped_face_to_a_cylinder) {
+  // A wedge rising from 6 to 14 mm over 40 mm (11 degrees, planar) beside a lying 16 mm pin
+  // whose top is higher (16 mm) but curved.
+  const SyntheticScene s = small_scene({{Kind::wedge, -28, 0, 40, 24, 6, 14, 0}, {Kind::cylinder, 22, 0, 40, 16, 0, 0, kPi / 2}});
+  const PipelineResult r = run(s, vacuum(), 1);
+  ASSERT_EQ(r.segmentation.candidates.size(), 2u);
+  // The pin is higher, so it is candidate 0; the pad still goes to the wedge.
+  const Candidate& pin = r.segmentation.candidates[0];
+  EXPECT_GT(pin.centroid.x(), 119.5);
+  EXPECT_EQ(pin.fit, SurfaceFit::quadric);
+  EXPECT_FALSE(r.candidates[0].found);
+  EXPECT_FALSE(r.candidates[0].skipped.empty());
+  ASSERT_FALSE(r.grasps.empty());
+  EXPECT_EQ(r.grasps.front().candidate, 1);
+  EXPECT_LT(r.grasps.front().x, 119.5);
+  EXPECT_EQ(r.segmentation.candidates[1].fit, SurfaceFit::plane);
+}
+
+TEST(Scenes, Asymmetric_mask_pins_the_sign_of_theta) {
+  // A contact region that is a 6 x 4 mm pad offset +9 mm along the gripper's x, no collision:
+  // a vacuum-like asymmetric tool. On a single small box, the peak lies 9 mm from the box along
+  // -(x axis of theta*): at theta = pi/2 (gripper x pointing up the image, -y) the anchor must be
+  // *below* the box (larger y).
+  GripperDescription g = vacuum();
+  g.type = GripperType::mask_pair;
+  g.contact_png = std::string(FGE_SOURCE_DIR) + "/tests/pipeline/data/offset_pad_contact.png";
+  g.collision_png.clear();
+  g.mask_pitch_mm = 0.5;
+  g.period_rad = 2 * kPi;
+  const SyntheticScene s = small_scene({{Kind::box, 0, 0, 6, 6, 10, 0, 0}});
+  PipelineConfig config;
+  config.graspability.orientations = 4;  // 0, pi/2, pi, 3pi/2
+  config.graspability.kernel = "naive";
+  config.working_distance_mm = 340;
+  config.height_map.reference_depth_mm = 350;
+  config.segmentation.min_area_px = 20;
+  const PipelineResult r = run_pipeline(render_depth(s), s.camera, g, config);
+  ASSERT_FALSE(r.grasps.empty());
+  // All four orientations reach the box; the tie rule (nearest the centroid) cannot separate them,
+  // so the lowest index wins: theta = 0, anchor to the left of the box.
+  const Grasp& best = r.grasps.front();
+  EXPECT_EQ(best.orientation, 0);
+  EXPECT_LT(best.x, 119.5 - 10);
+  EXPECT_NEAR(best.y, 99.5, 1.5);
+  // Restrict the search to below the box with a workspace: only theta = pi/2 reaches it from there.
+  Image<std::uint8_t> ws(240, 200, 0);
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 240; ++x) ws(x, y) = (y > 106 || (std::abs(x - 119.5) < 6 && std::abs(y - 99.5) < 6)) ? 1 : 0;
+  const PipelineResult below_only = run_pipeline(render_depth(s), s.camera, g, config, {}, ws);
+  ASSERT_FALSE(below_only.grasps.empty());
+  EXPECT_EQ(below_only.grasps.front().orientation, 1);
+  EXPECT_NEAR(below_only.grasps.front().theta, kPi / 2, 1e-12);
+  EXPECT_GT(below_only.grasps.front().y, 99.5 + 10);
+}
+
+TEST(Scenes, Builtin_scene_gives_grasps_for_both_grippers) {
+  const SyntheticScene s = builtin_scene();
+  PipelineConfig config;
+  config.graspability.kernel = "naive";
+  const PipelineResult two = run_pipeline(render_depth(s), s.camera, two_finger(), config);
+  EXPECT_GE(two.grasps.size(), 3u);
+  const PipelineResult pad = run_pipeline(render_depth(s), s.camera, vacuum(), config);
+  EXPECT_GE(pad.grasps.size(), 3u);
+  for (std::size_t k = 1; k < two.grasps.size(); ++k) EXPECT_GE(two.grasps[k - 1].score, two.grasps[k].score);
+}
+
+}  // namespace
+}  // namespace fge::pipeline
