@@ -4,13 +4,14 @@
 //   contact  decisions count >= 1 (multi-finger contact and collision)
 //   vacuum   decisions count >= mask area (vacuum pad fully on the part)
 // Counters: items_per_second = ROI pixels x orientations per second; x_naive = naive's time for
-// the same arguments (measured in this process, on a sub-ROI scaled by area when the full case
+// the same arguments (CPU time, measured in this process, on a sub-ROI scaled by area when the full case
 // would take too long; naive_scaled = 1 then) over this kernel's time.
 // Plus fft_backend/*: FFTW (r2c, FFTW_ESTIMATE) against cv::dft on the same padded size.
 #include <benchmark/benchmark.h>
 #include <fftw3.h>
 
 #include <algorithm>
+#include <chrono>
 #include <ctime>
 #include <cmath>
 #include <map>
@@ -54,11 +55,25 @@ std::vector<Mask> rotated_masks(int side, int n) {
   return masks;
 }
 
+// A thresholded height map stand-in: random disks (radius 4..40 px, like parts in a bin) added
+// until `density_percent` of the pixels are set. Morphology can stop early on solid areas, so an
+// iid random image would flatter it; blobs do not.
 Image<std::uint8_t> random_image(int w, int h, int density_percent) {
   std::mt19937_64 rng(1234);
-  std::uniform_int_distribution<int> d(0, 99);
-  Image<std::uint8_t> img(w, h);
-  for (auto& p : img.pixels()) p = d(rng) < density_percent ? 1 : 0;
+  Image<std::uint8_t> img(w, h, 0);
+  const std::int64_t target = std::int64_t(w) * h * density_percent / 100;
+  std::int64_t set = 0;
+  while (set < target) {
+    const int cx = std::uniform_int_distribution<int>(0, w - 1)(rng);
+    const int cy = std::uniform_int_distribution<int>(0, h - 1)(rng);
+    const int r = std::uniform_int_distribution<int>(4, 40)(rng);
+    for (int y = std::max(0, cy - r); y < std::min(h, cy + r + 1) && set < target; ++y)
+      for (int x = std::max(0, cx - r); x < std::min(w, cx + r + 1) && set < target; ++x)
+        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r && !img(x, y)) {
+          img(x, y) = 1;
+          ++set;
+        }
+  }
   return img;
 }
 
@@ -118,6 +133,8 @@ void run_kernel(benchmark::State& state, std::string kernel, Mode mode, Config c
     prepared->count(image.view(), roi, 0, counts);
   else
     prepared->decide(image.view(), roi, 0, thresholds, decisions);
+  const double start = thread_cpu_seconds();
+  const auto wall_start = std::chrono::steady_clock::now();
   for (auto _ : state) {
     if (mode == Mode::count)
       prepared->count(image.view(), roi, 0, counts);
@@ -127,12 +144,17 @@ void run_kernel(benchmark::State& state, std::string kernel, Mode mode, Config c
     benchmark::DoNotOptimize(decisions.data());
     benchmark::ClobberMemory();
   }
+  // One thread: this thread's CPU time (others' load on a shared machine stays out); more threads:
+  // wall time, as the benchmark reports with UseRealTime.
+  const double seconds =
+      (threads > 1 ? std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()
+                   : thread_cpu_seconds() - start) /
+      double(state.iterations());
   const double items = double(c.width) * c.height * c.orientations;
   state.SetItemsProcessed(static_cast<std::int64_t>(items * state.iterations()));
   bool scaled = false;
   const double naive = naive_seconds(c, scaled);
-  // A rate counter is divided by the measured time: naive seconds per iteration over ours.
-  state.counters["x_naive"] = benchmark::Counter(naive * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["x_naive"] = naive / seconds;
   state.counters["naive_scaled"] = scaled ? 1 : 0;
 }
 

@@ -402,7 +402,7 @@ TEST_P(Conformance, Results_do_not_depend_on_thread_count) {
   for (int threads : {2, 3, 8}) ASSERT_NO_FATAL_FAILURE(check(rng, c, threads));
 }
 
-INSTANTIATE_TEST_SUITE_P(AllKernels, Conformance, testing::ValuesIn(all_variants()), variant_name);
+INSTANTIATE_TEST_SUITE_P(kernels, Conformance, testing::ValuesIn(all_variants()), variant_name);
 
 TEST(FftKernel, Refuses_sizes_where_rounding_is_not_provably_exact) {
   const Mask big(129, 129, 1);
