@@ -236,14 +236,25 @@ class FastPrepared final : public PreparedKernel {
       out.assign(n, erosion ? ~0ull : 0ull);
       const std::int64_t block_bit = static_cast<std::int64_t>(y0) * pitch * 64;
       const std::vector<RowRun>& runs = masks_[i].runs;
-      for (std::size_t r = 0; r < runs.size(); ++r) {
-        const RowRun& run = runs[r];
-        const int k = std::bit_width(static_cast<unsigned>(run.length)) - 1;  // 2^k <= length
-        const std::int64_t a = block_bit + static_cast<std::int64_t>(run.row) * pitch * 64 + run.start;
-        const std::int64_t b = a + run.length - (1 << k);
-        (erosion ? isa_.and_spans : isa_.or_spans)(out.data(), level(k, erosion), a, b, n);
+      // Run r reads level k at bit offsets a and b (2^k <= length, b = a + length - 2^k).
+      auto spans = [&](const RowRun& run, const std::uint64_t*& plane, std::int64_t& a, std::int64_t& b) {
+        const int k = std::bit_width(static_cast<unsigned>(run.length)) - 1;
+        plane = level(k, erosion);
+        a = block_bit + static_cast<std::int64_t>(run.row) * pitch * 64 + run.start;
+        b = a + run.length - (1 << k);
+      };
+      for (std::size_t r = 0; r < runs.size(); r += 2) {
+        const std::uint64_t *p, *q;
+        std::int64_t a, b, c, d;
+        spans(runs[r], p, a, b);
+        if (r + 1 < runs.size()) {  // two runs a pass: the output is read and written once
+          spans(runs[r + 1], q, c, d);
+          (erosion ? isa_.and_spans2 : isa_.or_spans2)(out.data(), p, a, b, q, c, d, n);
+        } else {
+          (erosion ? isa_.and_spans : isa_.or_spans)(out.data(), p, a, b, n);
+        }
         // A block that is all ones (dilation) or all zeros (erosion) cannot change: stop early.
-        if (r % 8 == 7 && r + 1 < runs.size() && saturated(out.data(), rows, pitch, roi.width, erosion)) break;
+        if (r % 8 == 6 && r + 2 < runs.size() && saturated(out.data(), rows, pitch, roi.width, erosion)) break;
       }
       for (int r = 0; r < rows; ++r)
         isa_.unpack_bits(out.data() + static_cast<std::size_t>(r) * pitch, roi.width,

@@ -18,6 +18,11 @@ struct FastRoutines {
   // overlapping power-of-two spans: OR is idempotent). Binary dilation step.
   void (*or_spans)(std::uint64_t* out, const std::uint64_t* plane, std::int64_t a, std::int64_t b,
                    std::size_t n);
+  // Two runs in one pass (out is read and written once): planes p and q, offsets a, b and c, d.
+  void (*or_spans2)(std::uint64_t* out, const std::uint64_t* p, std::int64_t a, std::int64_t b,
+                    const std::uint64_t* q, std::int64_t c, std::int64_t d, std::size_t n);
+  void (*and_spans2)(std::uint64_t* out, const std::uint64_t* p, std::int64_t a, std::int64_t b,
+                     const std::uint64_t* q, std::int64_t c, std::int64_t d, std::size_t n);
   // out[j] &= ...: the same for erosion.
   void (*and_spans)(std::uint64_t* out, const std::uint64_t* plane, std::int64_t a, std::int64_t b,
                     std::size_t n);

@@ -40,6 +40,30 @@ void and_spans(u64* __restrict out, const u64* __restrict plane, std::int64_t a,
   for (std::size_t j = 0; j < n; ++j) out[j] &= FGE_FUNNEL(pa, j, ra) & FGE_FUNNEL(pb, j, rb);
 }
 
+void or_spans2(u64* __restrict out, const u64* __restrict p, std::int64_t a, std::int64_t b,
+               const u64* __restrict q, std::int64_t c, std::int64_t d, std::size_t n) {
+  const u64* pa = p + (a >> 6);
+  const u64* pb = p + (b >> 6);
+  const u64* qc = q + (c >> 6);
+  const u64* qd = q + (d >> 6);
+  const unsigned ra = static_cast<unsigned>(a & 63), rb = static_cast<unsigned>(b & 63);
+  const unsigned rc = static_cast<unsigned>(c & 63), rd = static_cast<unsigned>(d & 63);
+  for (std::size_t j = 0; j < n; ++j)
+    out[j] |= FGE_FUNNEL(pa, j, ra) | FGE_FUNNEL(pb, j, rb) | FGE_FUNNEL(qc, j, rc) | FGE_FUNNEL(qd, j, rd);
+}
+
+void and_spans2(u64* __restrict out, const u64* __restrict p, std::int64_t a, std::int64_t b,
+                const u64* __restrict q, std::int64_t c, std::int64_t d, std::size_t n) {
+  const u64* pa = p + (a >> 6);
+  const u64* pb = p + (b >> 6);
+  const u64* qc = q + (c >> 6);
+  const u64* qd = q + (d >> 6);
+  const unsigned ra = static_cast<unsigned>(a & 63), rb = static_cast<unsigned>(b & 63);
+  const unsigned rc = static_cast<unsigned>(c & 63), rd = static_cast<unsigned>(d & 63);
+  for (std::size_t j = 0; j < n; ++j)
+    out[j] &= FGE_FUNNEL(pa, j, ra) & FGE_FUNNEL(pb, j, rb) & FGE_FUNNEL(qc, j, rc) & FGE_FUNNEL(qd, j, rd);
+}
+
 void or_level(u64* __restrict dst, const u64* __restrict src, int shift, std::size_t n) {
   const u64* p = src + (shift >> 6);
   const unsigned r = static_cast<unsigned>(shift & 63);
@@ -134,7 +158,7 @@ void widen_u32(const std::uint32_t* __restrict counts, int count, std::int32_t* 
 }  // namespace
 
 const FastRoutines& routines() {
-  static const FastRoutines r{FGE_FAST_ISA_NAME, or_spans,   and_spans,    or_level,
+  static const FastRoutines r{FGE_FAST_ISA_NAME, or_spans,   or_spans2, and_spans2, and_spans,    or_level,
                               and_level,         add_run_u16, add_run_u32, unpack_bits,
                               at_least_u16,      at_least_u32, widen_u16,  widen_u32};
   return r;
