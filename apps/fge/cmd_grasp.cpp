@@ -1,6 +1,8 @@
 // `fge grasp`: one depth map in, ranked grasps (grasps.json) and a picture (overlay.png) out.
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -21,8 +23,10 @@ namespace {
 struct GraspOptions {
   std::string depth, camera, gripper = "two_finger", out, config, calibration, workspace, workspace_mask;
   std::string kernel, depth_unit, range8;
-  int orientations = 0, candidates = 0, threads = 0, kernel_threads = 0, min_area = 0;
-  double depth_scale = 0, reference_depth = 0, working_distance = 0, tau = 0, sigma = -1;
+  // Unset flags keep these sentinels, so a user's 0 or -1 still reaches validation.
+  static constexpr int unset = std::numeric_limits<int>::min();
+  int orientations = unset, candidates = unset, threads = unset, kernel_threads = unset, min_area = unset;
+  double depth_scale = NAN, reference_depth = NAN, working_distance = NAN, tau = NAN, sigma = NAN;
 };
 
 // A shipped gripper may be named without a path: `two_finger` -> <source>/grippers/two_finger.json.
@@ -77,12 +81,16 @@ void run_grasp(const GraspOptions& o, const std::string& command_line) {
   PipelineConfig config = o.config.empty() ? PipelineConfig{} : load_pipeline_config(o.config);
   // Flags override the configuration file.
   if (!o.kernel.empty()) config.graspability.kernel = o.kernel;
-  if (o.orientations != 0) config.graspability.orientations = o.orientations;
-  if (o.candidates != 0) config.segmentation.max_candidates = o.candidates;
-  if (o.threads != 0) config.graspability.threads = o.threads;
-  if (o.kernel_threads != 0) config.graspability.kernel_threads = o.kernel_threads;
-  if (o.min_area != 0) config.segmentation.min_area_px = o.min_area;
-  if (o.depth_scale != 0) config.depth.depth_scale = o.depth_scale;
+  const int unset = GraspOptions::unset;
+  if (o.orientations != unset) config.graspability.orientations = o.orientations;
+  if (o.candidates != unset) config.segmentation.max_candidates = o.candidates;
+  if (o.threads != unset) config.graspability.threads = o.threads;
+  if (o.kernel_threads != unset) config.graspability.kernel_threads = o.kernel_threads;
+  if (o.min_area != unset) config.segmentation.min_area_px = o.min_area;
+  if (!std::isnan(o.depth_scale)) {
+    if (!(o.depth_scale > 0)) throw Error("--depth-scale", "must be a positive number of mm per unit");
+    config.depth.depth_scale = o.depth_scale;
+  }
   if (!o.depth_unit.empty()) config.depth.float_unit = o.depth_unit;
   if (!o.range8.empty()) {
     char comma;
@@ -90,15 +98,13 @@ void run_grasp(const GraspOptions& o, const std::string& command_line) {
     if (!(in >> config.depth.range8.near_mm >> comma >> config.depth.range8.far_mm) || comma != ',')
       throw Error("--range8 " + o.range8, "expected near,far in mm");
   }
-  if (o.reference_depth != 0) config.height_map.reference_depth_mm = o.reference_depth;
-  if (o.working_distance != 0) config.working_distance_mm = o.working_distance;
-  if (o.tau != 0) config.segmentation.edge_threshold_mm = o.tau;
-  if (o.sigma >= 0) config.graspability.gaussian_sigma_px = o.sigma;
+  if (!std::isnan(o.reference_depth)) config.height_map.reference_depth_mm = o.reference_depth;
+  if (!std::isnan(o.working_distance)) config.working_distance_mm = o.working_distance;
+  if (!std::isnan(o.tau)) config.segmentation.edge_threshold_mm = o.tau;
+  if (!std::isnan(o.sigma)) config.graspability.gaussian_sigma_px = o.sigma;
   if (!o.workspace.empty()) config.segmentation.workspace = parse_rect(o.workspace, "--workspace");
   if (!o.workspace_mask.empty()) config.segmentation.workspace_mask_path = o.workspace_mask;
-  if (o.orientations < 0) throw Error("--orientations", "N must be at least 1");
-  if (o.candidates < 0) throw Error("--candidates", "K must be at least 1");
-  kernels::find_kernel(config.graspability.kernel);  // unknown names fail before any work
+  validate(config);  // nonsense values fail before any work
 
   const std::string gripper_path = resolve_gripper(o.gripper);
   const GripperDescription gripper = load_gripper(gripper_path);

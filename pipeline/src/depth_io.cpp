@@ -105,9 +105,29 @@ Image<float> read_npy(const std::string& path, double float_to_mm, double uint16
   return depth;
 }
 
+// Walks a PNG's chunk list before libpng sees it, so a truncated or cut file gets our one-line
+// error rather than libpng's own message on stderr.
+void check_png_structure(const std::vector<char>& bytes, const std::string& path) {
+  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), signature, 8) != 0)
+    throw Error(path, "cannot decode image: not a PNG file (bad signature)");
+  std::size_t pos = 8;
+  while (true) {
+    if (pos + 8 > bytes.size()) throw Error(path, "cannot decode image: truncated PNG (no IEND chunk)");
+    const auto* b = reinterpret_cast<const unsigned char*>(bytes.data() + pos);
+    const std::size_t length = (std::size_t{b[0]} << 24) | (std::size_t{b[1]} << 16) | (std::size_t{b[2]} << 8) | b[3];
+    const std::string type(bytes.data() + pos + 4, 4);
+    if (pos + 12 + length > bytes.size())
+      throw Error(path, "cannot decode image: truncated PNG (chunk " + type + " runs past the end of the file)");
+    pos += 12 + length;
+    if (type == "IEND") return;
+  }
+}
+
 Image<float> read_with_opencv(const std::string& path, const CameraIntrinsics& camera,
                               const DepthInputConfig& config, const std::string& ext) {
   const std::vector<char> bytes = read_file_bytes(path);
+  if (ext == ".png") check_png_structure(bytes, path);
   cv::Mat raw;
   try {
     raw = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())),

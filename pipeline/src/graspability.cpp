@@ -59,7 +59,9 @@ void smooth(const Image<std::uint8_t>& binary, const std::vector<float>& w, Imag
   }
 }
 
-void check_config(const GraspabilityConfig& c) {
+}  // namespace
+
+void validate(const GraspabilityConfig& c) {
   if (c.orientations < 1) throw Error("--orientations", "N must be at least 1, got " + std::to_string(c.orientations));
   if (c.orientations > 720) throw Error("--orientations", "N must be at most 720");
   if (c.threads < 1 || c.threads > 256) throw Error("--threads", "must be between 1 and 256");
@@ -69,9 +71,8 @@ void check_config(const GraspabilityConfig& c) {
   if (!(c.tie_tolerance >= 0)) throw Error("graspability.tie_tolerance", "must be non-negative");
   if (!(c.vacuum_max_plane_rms_mm >= 0) || !(c.vacuum_max_tilt_deg >= 0))
     throw Error("graspability.vacuum_*", "limits must be non-negative");
+  kernels::find_kernel(c.kernel);
 }
-
-}  // namespace
 
 nlohmann::json to_json(const GraspabilityConfig& c) {
   return {{"orientations", c.orientations},
@@ -144,7 +145,7 @@ struct GraspabilityEvaluator::Worker {
 GraspabilityEvaluator::GraspabilityEvaluator(const GripperModel& gripper, Size image_size,
                                              const GraspabilityConfig& config)
     : gripper_(gripper), size_(image_size), config_(config) {
-  check_config(config);
+  validate(config);
   if (image_size.width <= 0 || image_size.height <= 0) throw Error("depth", "image has no pixels");
   if (gripper.orientations() < 1) throw Error("gripper", "model has no orientation");
   const kernels::Kernel& kernel = kernels::find_kernel(config.kernel);

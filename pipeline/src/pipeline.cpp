@@ -61,6 +61,21 @@ PipelineConfig load_pipeline_config(const std::string& path) {
   return c;
 }
 
+void validate(const PipelineConfig& c) {
+  if (!std::isfinite(c.working_distance_mm) || c.working_distance_mm < 0)
+    throw Error("--working-distance", "must be a positive distance in mm (or 0 for the median depth)");
+  if (!std::isfinite(c.height_map.reference_depth_mm) || c.height_map.reference_depth_mm < 0)
+    throw Error("--reference-depth", "must be a positive depth in mm (or 0 to estimate it)");
+  if (!(c.height_map.reference_percentile >= 0 && c.height_map.reference_percentile <= 100))
+    throw Error("--reference-percentile", "must lie in [0, 100]");
+  if (!(c.depth.depth_scale >= 0) || !std::isfinite(c.depth.depth_scale))
+    throw Error("--depth-scale", "must be a positive number of mm per unit");
+  if (c.depth.float_unit != "m" && c.depth.float_unit != "mm")
+    throw Error("--depth-unit", "must be m or mm, not \"" + c.depth.float_unit + "\"");
+  validate(c.segmentation);
+  validate(c.graspability);
+}
+
 Image<std::uint8_t> load_workspace_mask(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw Error(path, "workspace mask file does not exist");
   cv::Mat m;
@@ -127,8 +142,7 @@ PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics
   if (camera.width != depth_mm.width() || camera.height != depth_mm.height())
     throw Error("depth", "image is " + std::to_string(depth_mm.width()) + "x" + std::to_string(depth_mm.height()) +
                              " but the camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
-  if (!std::isfinite(config.working_distance_mm) || config.working_distance_mm < 0)
-    throw Error("--working-distance", "must be a positive distance in mm (or 0 for the median depth)");
+  validate(config);
   PipelineResult r;
   r.height_map = make_height_map(depth_mm, config.height_map);
   r.times.height_map_ms = elapsed_ms(t0);

@@ -12,6 +12,9 @@ namespace fge::pipeline {
 
 HandEyeCalibration calibration_from_json(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throw Error(source, "calibration must be a JSON object");
+  for (const auto& [key, value] : j.items())
+    if (key != "R_sh" && key != "t_sh" && key != "theta_offset" && key != "comment")
+      throw Error(source, "unknown calibration key \"" + key + "\" (expected R_sh, t_sh, theta_offset)");
   HandEyeCalibration c;
   try {
     if (j.contains("R_sh")) {

@@ -19,7 +19,9 @@ struct RegionStats {
   int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
 };
 
-void check_config(const SegmentationConfig& c) {
+}  // namespace
+
+void validate(const SegmentationConfig& c) {
   if (!(c.edge_threshold_mm > 0) || !std::isfinite(c.edge_threshold_mm))
     throw Error("--tau", "edge threshold must be a positive number of mm");
   if (c.min_area_px < 1) throw Error("--min-area", "must be at least 1 pixel");
@@ -29,8 +31,6 @@ void check_config(const SegmentationConfig& c) {
   if (!(c.surface_percentile >= 0 && c.surface_percentile < 100))
     throw Error("--surface-percentile", "must lie in [0, 100)");
 }
-
-}  // namespace
 
 double Candidate::height_at(double x, double y) const {
   const double dx = x - centroid.x(), dy = y - centroid.y();
@@ -70,7 +70,7 @@ void from_json(const nlohmann::json& j, SegmentationConfig& c, const std::string
 
 Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
                      const Image<std::uint8_t>& workspace_mask, double pitch_mm) {
-  check_config(config);
+  validate(config);
   const int W = map.height.width(), H = map.height.height();
   Segmentation seg;
   // Workspace: a mask, else a rectangle, else everything.

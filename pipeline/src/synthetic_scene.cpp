@@ -2,24 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace fge::pipeline {
 
+namespace {
+
+// Ground point in the object's frame: u along the axis, v across it (axis at angle_rad
+// counter-clockwise as displayed, i.e. direction (cos a, -sin a) in x-right / y-down).
+double height_in_frame(const SyntheticObject& o, double X, double Y, double ca, double sa);
+
+}  // namespace
+
 double SyntheticObject::surface_height(double X, double Y) const {
-  // Ground point in the object's frame: u along the axis, v across it (axis at angle_rad
-  // counter-clockwise as displayed, i.e. direction (cos a, -sin a) in x-right / y-down).
+  return height_in_frame(*this, X, Y, std::cos(angle_rad), std::sin(angle_rad));
+}
+
+namespace {
+
+double height_in_frame(const SyntheticObject& o, double X, double Y, double ca, double sa) {
+  const auto& [kind, x_mm, y_mm, length_mm, width_mm, height_mm, height2_mm, angle_rad] = o;
   const double dx = X - x_mm, dy = Y - y_mm;
-  const double ca = std::cos(angle_rad), sa = std::sin(angle_rad);
   const double u = dx * ca - dy * sa;
   const double v = dx * sa + dy * ca;
   if (std::fabs(u) > length_mm / 2) return -1;
   switch (kind) {
-    case Kind::box:
+    case SyntheticObject::Kind::box:
       return std::fabs(v) <= width_mm / 2 ? height_mm : -1;
-    case Kind::wedge:
+    case SyntheticObject::Kind::wedge:
       if (std::fabs(v) > width_mm / 2) return -1;
       return height_mm + (height2_mm - height_mm) * (u / length_mm + 0.5);
-    case Kind::cylinder: {
+    case SyntheticObject::Kind::cylinder: {
       const double r = width_mm / 2;
       if (std::fabs(v) > r) return -1;
       return r + std::sqrt(r * r - v * v);
@@ -28,9 +41,18 @@ double SyntheticObject::surface_height(double X, double Y) const {
   return -1;
 }
 
+}  // namespace
+
 Image<float> render_depth(const SyntheticScene& scene) {
   const CameraIntrinsics& cam = scene.camera;
   Image<float> depth(cam.width, cam.height, static_cast<float>(scene.floor_depth_mm));
+  struct Placed {
+    const SyntheticObject* object;
+    double ca, sa, reach;  // reach: radius of the footprint around its centre
+  };
+  std::vector<Placed> placed;
+  for (const SyntheticObject& o : scene.objects)
+    placed.push_back({&o, std::cos(o.angle_rad), std::sin(o.angle_rad), 0.5 * std::hypot(o.length_mm, o.width_mm)});
   for (int y = 0; y < cam.height; ++y) {
     for (int x = 0; x < cam.width; ++x) {
       const double rx = (x - cam.cx) / cam.fx, ry = (y - cam.cy) / cam.fy;
@@ -39,7 +61,11 @@ Image<float> render_depth(const SyntheticScene& scene) {
       double z = scene.floor_depth_mm;
       for (int iter = 0; iter < 8; ++iter) {
         double top = 0;
-        for (const SyntheticObject& o : scene.objects) top = std::max(top, o.surface_height(z * rx, z * ry));
+        const double X = z * rx, Y = z * ry;
+        for (const Placed& p : placed) {
+          if (std::fabs(X - p.object->x_mm) > p.reach || std::fabs(Y - p.object->y_mm) > p.reach) continue;
+          top = std::max(top, height_in_frame(*p.object, X, Y, p.ca, p.sa));
+        }
         z = scene.floor_depth_mm - top;
       }
       depth(x, y) = static_cast<float>(z);

@@ -43,6 +43,8 @@ struct GraspabilityConfig {
 
 nlohmann::json to_json(const GraspabilityConfig& c);
 void from_json(const nlohmann::json& j, GraspabilityConfig& c, const std::string& source);
+// Throws fge::Error naming the flag of the first nonsense value (including an unknown kernel).
+void validate(const GraspabilityConfig& c);
 
 // The best pose found on one candidate.
 struct CandidateGrasp {

@@ -32,6 +32,8 @@ nlohmann::json to_json(const PipelineConfig& c);
 void from_json(const nlohmann::json& j, PipelineConfig& c, const std::string& source);
 // Reads a configuration file (JSON) over the defaults; throws fge::Error naming the file.
 PipelineConfig load_pipeline_config(const std::string& path);
+// Checks every stage's values before any work is done; throws fge::Error naming the flag.
+void validate(const PipelineConfig& c);
 
 struct Grasp {
   int rank = 0;

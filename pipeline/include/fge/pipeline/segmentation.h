@@ -36,6 +36,8 @@ struct SegmentationConfig {
 
 nlohmann::json to_json(const SegmentationConfig& c);
 void from_json(const nlohmann::json& j, SegmentationConfig& c, const std::string& source);
+// Throws fge::Error naming the flag of the first nonsense value.
+void validate(const SegmentationConfig& c);
 
 enum class SurfaceFit { plane, quadric };
 

@@ -1,0 +1,192 @@
+// Runs the real `fge` binary: what it writes, that it is reproducible, and that bad input ends
+// in one clear line on stderr naming the input, with exit status 2.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "fge/core/camera.h"
+#include "fge/pipeline/depth_io.h"
+#include "fge/pipeline/synthetic_scene.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int status = -1;
+  std::string out, err;
+};
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "fge_cli_test";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Outcome fge(const std::string& args) {
+  static int counter = 0;
+  const fs::path out = scratch("stdout" + std::to_string(counter)), err = scratch("stderr" + std::to_string(counter));
+  ++counter;
+  const std::string cmd = std::string(FGE_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int raw = std::system(cmd.c_str());
+  Outcome r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+// One line on stderr, starting "fge: error: ", naming `input`, and exit status 2.
+void expect_bad_input(const std::string& args, const std::string& input) {
+  const Outcome r = fge(args);
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("fge: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(input), std::string::npos) << "error does not name " << input << ": " << r.err;
+}
+
+// A small scene on disk: depth PNG + camera.json.
+struct Files {
+  std::string depth, camera;
+};
+Files scene_files() {
+  static Files f = [] {
+    fge::pipeline::SyntheticScene s = fge::pipeline::builtin_scene();
+    Files files{scratch("scene_depth.png").string(), scratch("scene_camera.json").string()};
+    fge::pipeline::save_depth_png16(fge::pipeline::render_depth(s), s.camera.depth_scale, files.depth);
+    fge::save_camera(s.camera, files.camera);
+    return files;
+  }();
+  return f;
+}
+
+TEST(Cli, Help_explains_the_commands_and_options) {
+  const Outcome top = fge("--help");
+  EXPECT_EQ(top.status, 0);
+  EXPECT_NE(top.out.find("grasp"), std::string::npos);
+  const Outcome grasp = fge("grasp --help");
+  EXPECT_EQ(grasp.status, 0);
+  for (const char* flag : {"--depth", "--camera", "--gripper", "--kernel", "--orientations", "--candidates", "--out",
+                           "--workspace", "--workspace-mask", "--calibration", "--config"})
+    EXPECT_NE(grasp.out.find(flag), std::string::npos) << flag;
+  EXPECT_EQ(fge("").status, 2);  // no subcommand
+  EXPECT_EQ(fge("grasp --no-such-flag 1 --out x").status, 2);
+}
+
+TEST(Cli, Builtin_scene_writes_ranked_grasps_and_a_picture) {
+  const fs::path out = scratch("builtin");
+  fs::remove_all(out);
+  const Outcome r = fge("grasp --kernel naive --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "grasps.json"));
+  ASSERT_GE(j.at("grasps").size(), 3u);
+  const auto& best = j.at("grasps")[0];
+  EXPECT_EQ(best.at("rank"), 1);
+  for (const char* key : {"score", "pixel", "orientation", "theta_rad", "candidate", "sensor_position_mm",
+                          "world_position_mm", "world_rotation"})
+    EXPECT_TRUE(best.contains(key)) << key;
+  EXPECT_EQ(j.at("config").at("graspability").at("kernel"), "naive");
+  EXPECT_TRUE(j.contains("gripper"));
+  EXPECT_TRUE(j.contains("camera"));
+  const cv::Mat overlay = cv::imread((out / "overlay.png").string(), cv::IMREAD_COLOR);
+  EXPECT_EQ(overlay.cols, 640);
+  EXPECT_EQ(overlay.rows, 480);
+  // The built-in scene's input is kept beside the result and reproduces it from files.
+  const fs::path again = scratch("builtin_from_files");
+  const Outcome r2 = fge("grasp --kernel naive --depth " + (out / "depth.png").string() + " --camera " +
+                     (out / "camera.json").string() + " --out " + again.string());
+  ASSERT_EQ(r2.status, 0) << r2.err;
+  const nlohmann::json j2 = nlohmann::json::parse(slurp(again / "grasps.json"));
+  EXPECT_EQ(j2.at("grasps").size(), j.at("grasps").size());
+  EXPECT_EQ(j2.at("grasps")[0].at("pixel"), best.at("pixel"));
+}
+
+TEST(Cli, Same_input_gives_byte_identical_results_whatever_the_thread_count) {
+  const Files f = scene_files();
+  const fs::path out = scratch("repeat");
+  const std::string base = "grasp --gripper vacuum --depth " + f.depth + " --camera " + f.camera + " --out " + out.string();
+  ASSERT_EQ(fge(base + " --threads 1").status, 0);
+  const std::string first = slurp(out / "grasps.json");
+  ASSERT_EQ(fge(base + " --threads 1").status, 0);
+  EXPECT_EQ(slurp(out / "grasps.json"), first);
+  ASSERT_EQ(fge(base + " --threads 2").status, 0);
+  const nlohmann::json a = nlohmann::json::parse(first), b = nlohmann::json::parse(slurp(out / "grasps.json"));
+  EXPECT_EQ(a.at("grasps").dump(), b.at("grasps").dump());
+}
+
+TEST(Cli, Bad_input_gives_one_line_naming_it_and_status_2) {
+  const Files f = scene_files();
+  const std::string out = " --out " + scratch("bad").string();
+  const std::string cam = " --camera " + f.camera;
+  expect_bad_input("grasp --depth /nonexistent/d.png" + cam + out, "/nonexistent/d.png");
+  const std::string garbage = scratch("garbage.png").string();
+  std::ofstream(garbage) << "not a png at all";
+  expect_bad_input("grasp --depth " + garbage + cam + out, garbage);
+  // Wrong size against the camera file.
+  const std::string small = scratch("small.png").string();
+  fge::pipeline::save_depth_png16(fge::Image<float>(32, 24, 350.0f), 0.1, small);
+  expect_bad_input("grasp --depth " + small + cam + out, small);
+  // All-invalid depth.
+  const std::string zeros = scratch("zeros.png").string();
+  fge::pipeline::save_depth_png16(fge::Image<float>(640, 480, 0.0f), 0.1, zeros);
+  expect_bad_input("grasp --depth " + zeros + cam + out, zeros);
+  // --depth without --camera, a camera file that is not JSON.
+  expect_bad_input("grasp --depth " + f.depth + out, "--camera");
+  const std::string broken_cam = scratch("broken_camera.json").string();
+  std::ofstream(broken_cam) << "{\"fx\": 600, ";
+  expect_bad_input("grasp --depth " + f.depth + " --camera " + broken_cam + out, broken_cam);
+  // Nonsense parameters.
+  expect_bad_input("grasp -N 0" + out, "--orientations");
+  expect_bad_input("grasp -K 0" + out, "--candidates");
+  expect_bad_input("grasp --kernel warp-drive" + out, "warp-drive");
+  expect_bad_input("grasp --tau -1" + out, "--tau");
+  expect_bad_input("grasp --workspace 10,10,0,5" + out, "--workspace");
+  expect_bad_input("grasp --workspace 600,400,100,100" + out, "--workspace");
+  // A malformed gripper file, and a gripper whose masks are larger than the image.
+  const std::string bad_gripper = scratch("bad_gripper.json").string();
+  std::ofstream(bad_gripper) << R"({"type": "two_finger", "opening_mm": -3})";
+  expect_bad_input("grasp --gripper " + bad_gripper + out, bad_gripper);
+  const std::string huge = scratch("huge_gripper.json").string();
+  std::ofstream(huge) << R"({"type": "vacuum", "pad_diameter_mm": 500})";
+  expect_bad_input("grasp --gripper " + huge + out, "gripper");
+  // Workspace mask larger than the image, or unreadable; configuration file unreadable.
+  const std::string big_mask = scratch("big_mask.png").string();
+  cv::imwrite(big_mask, cv::Mat(600, 800, CV_8UC1, cv::Scalar(255)));
+  expect_bad_input("grasp --workspace-mask " + big_mask + out, "--workspace-mask");
+  expect_bad_input("grasp --workspace-mask " + garbage + out, garbage);
+  expect_bad_input("grasp --config /nonexistent/config.json" + out, "/nonexistent/config.json");
+  const std::string bad_config = scratch("bad_config.json").string();
+  std::ofstream(bad_config) << R"({"graspability": {"orientations": "eight"}})";
+  expect_bad_input("grasp --config " + bad_config + out, bad_config);
+  expect_bad_input("grasp --calibration " + bad_config + out, bad_config);
+  // An output directory that cannot be created.
+  expect_bad_input("grasp --out /proc/fge_cannot_write_here", "/proc/fge_cannot_write_here");
+}
+
+TEST(Cli, Runs_on_the_real_arc_tote_frame_with_its_text_intrinsics) {
+  const std::string dir = std::string(FGE_SHARED_DATA_DIR) + "/real/arc_suction_tote";
+  if (!fs::exists(dir + "/test-image.depth.png")) GTEST_SKIP() << "shared data not present";
+  const fs::path out = scratch("arc");
+  const Outcome r = fge("grasp --gripper vacuum --kernel auto --depth " + dir + "/test-image.depth.png --camera " + dir +
+                    "/test-camera-intrinsics.txt --depth-scale 0.1 --tau 4 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "grasps.json"));
+  EXPECT_GE(j.at("candidates").size(), 1u);
+}
+
+}  // namespace

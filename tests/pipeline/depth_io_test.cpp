@@ -1,0 +1,174 @@
+// Depth input: every format the pipeline reads, and every way a file can be bad.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "fge/core/error.h"
+#include "fge/pipeline/depth_io.h"
+
+namespace fge::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "fge_depth_io_test";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+CameraIntrinsics camera(int w, int h, double scale = 0.1) {
+  CameraIntrinsics c;
+  c.fx = c.fy = 600;
+  c.cx = w / 2.0;
+  c.cy = h / 2.0;
+  c.width = w;
+  c.height = h;
+  c.depth_scale = scale;
+  return c;
+}
+
+void write_npy(const fs::path& path, const std::string& descr, int rows, int cols, const void* data, std::size_t bytes,
+               std::size_t truncate_to = SIZE_MAX) {
+  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ", " +
+                       std::to_string(cols) + "), }";
+  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+  header += '\n';
+  std::string file = std::string("\x93NUMPY\x01\x00", 8);
+  file += static_cast<char>(header.size() & 0xff);
+  file += static_cast<char>(header.size() >> 8);
+  file += header;
+  file.append(static_cast<const char*>(data), bytes);
+  if (truncate_to < file.size()) file.resize(truncate_to);
+  std::ofstream(path, std::ios::binary) << file;
+}
+
+TEST(DepthIo, Reads_16_bit_png_with_the_camera_or_flag_scale) {
+  Image<float> depth(8, 6, 345.6f);
+  depth(2, 3) = 0.0f;
+  const auto path = scratch("d16.png").string();
+  save_depth_png16(depth, 0.1, path);
+  const Image<float> back = load_depth(path, camera(8, 6, 0.1), {});
+  EXPECT_FLOAT_EQ(back(0, 0), 345.6f);
+  EXPECT_EQ(back(2, 3), 0.0f);
+  DepthInputConfig c;
+  c.depth_scale = 0.2;  // the flag wins over the camera file
+  EXPECT_NEAR(load_depth(path, camera(8, 6, 0.1), c)(0, 0), 691.2, 1e-3);
+}
+
+TEST(DepthIo, Reads_8_bit_png_over_the_working_range) {
+  cv::Mat m(4, 5, CV_8UC1, cv::Scalar(255));
+  m.at<std::uint8_t>(1, 1) = 1;
+  m.at<std::uint8_t>(2, 2) = 0;
+  const auto path = scratch("d8.png").string();
+  cv::imwrite(path, m);
+  const Image<float> d = load_depth(path, camera(5, 4), {});
+  EXPECT_FLOAT_EQ(d(0, 0), 300.0f);
+  EXPECT_FLOAT_EQ(d(1, 1), 400.0f);
+  EXPECT_EQ(d(2, 2), 0.0f);
+}
+
+TEST(DepthIo, Reads_npy_float_in_metres_or_millimetres_and_uint16) {
+  const float f[6] = {0.35f, 0.36f, NAN, 0.0f, -1.0f, 0.4f};
+  const auto p32 = scratch("d.npy");
+  write_npy(p32, "<f4", 2, 3, f, sizeof f);
+  const Image<float> d = load_depth(p32.string(), camera(3, 2), {});
+  EXPECT_NEAR(d(0, 0), 350.0, 1e-3);
+  EXPECT_EQ(d(2, 0), 0.0f);  // NaN -> invalid
+  EXPECT_EQ(d(0, 1), 0.0f);
+  EXPECT_EQ(d(1, 1), 0.0f);  // negative -> invalid
+  const double g[2] = {350.5, 351.0};
+  const auto p64 = scratch("d64.npy");
+  write_npy(p64, "<f8", 1, 2, g, sizeof g);
+  DepthInputConfig mm;
+  mm.float_unit = "mm";
+  EXPECT_FLOAT_EQ(load_depth(p64.string(), camera(2, 1), mm)(0, 0), 350.5f);
+  const std::uint16_t u[2] = {3500, 0};
+  const auto p16 = scratch("d16.npy");
+  write_npy(p16, "<u2", 1, 2, u, sizeof u);
+  EXPECT_FLOAT_EQ(load_depth(p16.string(), camera(2, 1, 0.1), {})(0, 0), 350.0f);
+}
+
+TEST(DepthIo, Reads_float_tiff) {
+  cv::Mat m(3, 4, CV_32FC1, cv::Scalar(0.3));
+  const auto path = scratch("d.tiff").string();
+  ASSERT_TRUE(cv::imwrite(path, m));
+  EXPECT_NEAR(load_depth(path, camera(4, 3), {})(1, 1), 300.0, 1e-3);
+}
+
+void expect_error_naming(const std::function<void()>& f, const std::string& input, const std::string& fragment) {
+  try {
+    f();
+    FAIL() << "no error for " << input;
+  } catch (const Error& e) {
+    EXPECT_EQ(e.input(), input);
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(DepthIo, Bad_files_give_one_clear_error_naming_the_file) {
+  const CameraIntrinsics cam = camera(8, 6);
+  expect_error_naming([&] { load_depth("/nonexistent/depth.png", cam, {}); }, "/nonexistent/depth.png", "does not exist");
+  const auto garbage = scratch("garbage.png").string();
+  std::ofstream(garbage) << "this is not a png";
+  expect_error_naming([&] { load_depth(garbage, cam, {}); }, garbage, "cannot decode");
+  // A real PNG cut in half.
+  Image<float> depth(64, 48, 345.0f);
+  for (int k = 0; k < 64 * 48; ++k) depth.pixels()[k] = 300.0f + (k * 7919 % 1000) / 10.0f;
+  const auto whole = scratch("whole.png").string();
+  save_depth_png16(depth, 0.1, whole);
+  const auto cut = scratch("cut.png").string();
+  {
+    std::ifstream in(whole, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  expect_error_naming([&] { load_depth(cut, camera(64, 48), {}); }, cut, "cannot decode");
+  // Wrong size against the camera file.
+  expect_error_naming([&] { load_depth(whole, cam, {}); }, whole, "camera file says 8x6");
+  // All invalid.
+  const auto zeros = scratch("zeros.png").string();
+  save_depth_png16(Image<float>(8, 6, 0.0f), 0.1, zeros);
+  expect_error_naming([&] { load_depth(zeros, cam, {}); }, zeros, "no valid pixel");
+  // Implausible unit: a float file in mm read as metres.
+  const float mm[2] = {350.0f, 351.0f};
+  const auto npy = scratch("mm.npy");
+  write_npy(npy, "<f4", 1, 2, mm, sizeof mm);
+  expect_error_naming([&] { load_depth(npy.string(), camera(2, 1), {}); }, npy.string(), "implausible");
+  // Truncated .npy data, unsupported dtype, 3-D array.
+  const auto trunc = scratch("trunc.npy");
+  write_npy(trunc, "<f4", 2, 3, mm, sizeof mm);
+  expect_error_naming([&] { load_depth(trunc.string(), camera(3, 2), {}); }, trunc.string(), "truncated");
+  const auto i8 = scratch("i8.npy");
+  write_npy(i8, "|i1", 1, 2, mm, 2);
+  expect_error_naming([&] { load_depth(i8.string(), camera(2, 1), {}); }, i8.string(), "dtype");
+  expect_error_naming([&] { load_depth(scratch("x.bmp").string(), cam, {}); }, scratch("x.bmp").string(), "unknown depth format");
+  DepthInputConfig bad_unit;
+  bad_unit.float_unit = "inch";
+  expect_error_naming([&] { load_depth(npy.string(), camera(2, 1), bad_unit); }, npy.string(), "\"m\" or \"mm\"");
+  // A colour PNG is not a depth map.
+  const auto colour = scratch("colour.png").string();
+  cv::imwrite(colour, cv::Mat(6, 8, CV_8UC3, cv::Scalar(1, 2, 3)));
+  expect_error_naming([&] { load_depth(colour, cam, {}); }, colour, "one channel");
+}
+
+TEST(DepthIo, Reads_the_real_arc_tote_frame) {
+  const std::string dir = std::string(FGE_SHARED_DATA_DIR) + "/real/arc_suction_tote";
+  if (!fs::exists(dir + "/test-image.depth.png")) GTEST_SKIP() << "shared data not present";
+  CameraIntrinsics cam = load_camera(dir + "/test-camera-intrinsics.txt");
+  cam.depth_scale = 0.1;  // the release's unit: 0.1 mm
+  const Image<float> d = load_depth(dir + "/test-image.depth.png", cam, {});
+  EXPECT_EQ(d.width(), 640);
+  EXPECT_EQ(d.height(), 480);
+  int valid = 0;
+  for (float v : d.pixels()) valid += v > 0;
+  EXPECT_GT(valid, 640 * 480 / 2);
+}
+
+}  // namespace
+}  // namespace fge::pipeline
