@@ -95,60 +95,86 @@ Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
   }
 
   // Edge pixels: invalid, or a 4-neighbour that is invalid or differs by more than tau.
+  // "Smooth" links between neighbours are computed once per row pair; a pixel is inner when it
+  // is valid, in the workspace and all its in-image links are smooth.
   const float tau = static_cast<float>(config.edge_threshold_mm);
-  Image<std::uint8_t> inner(W, H, 0);
+  auto smooth_link = [&](int x0, int y0, int x1, int y1) {
+    return map.valid(x0, y0) && map.valid(x1, y1) && std::fabs(map.height(x0, y0) - map.height(x1, y1)) <= tau;
+  };
+  std::vector<std::uint8_t> down_prev(W, 1), down(W, 1), right(W, 1);
+  struct Run {
+    int y, x0, x1;  // columns [x0, x1]
+    int parent;
+  };
+  std::vector<Run> runs;
+  std::vector<int> row_start(H + 1, 0);
   for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      if (!map.valid(x, y) || !seg.workspace(x, y)) continue;
-      const float h = map.height(x, y);
-      bool edge = false;
-      const int nx[4] = {x - 1, x + 1, x, x};
-      const int ny[4] = {y, y, y - 1, y + 1};
-      for (int k = 0; k < 4 && !edge; ++k) {
-        if (nx[k] < 0 || ny[k] < 0 || nx[k] >= W || ny[k] >= H) continue;
-        if (!map.valid(nx[k], ny[k]) || std::fabs(map.height(nx[k], ny[k]) - h) > tau) edge = true;
+    for (int x = 0; x + 1 < W; ++x) right[x] = smooth_link(x, y, x + 1, y);
+    right[W - 1] = 1;
+    for (int x = 0; x < W; ++x) down[x] = y + 1 < H ? smooth_link(x, y, x, y + 1) : 1;
+    row_start[y] = static_cast<int>(runs.size());
+    int x = 0;
+    while (x < W) {
+      auto inner = [&](int px) {
+        return map.valid(px, y) && seg.workspace(px, y) && right[px] && (px == 0 || right[px - 1]) && down[px] &&
+               down_prev[px];
+      };
+      if (!inner(x)) {
+        ++x;
+        continue;
       }
-      inner(x, y) = edge ? 0 : 1;
+      const int x0 = x;
+      while (x < W && inner(x)) ++x;
+      runs.push_back({y, x0, x - 1, static_cast<int>(runs.size())});
+    }
+    std::swap(down_prev, down);
+  }
+  row_start[H] = static_cast<int>(runs.size());
+
+  // Connected regions (4-connectivity) by union-find over runs; a region's label follows the
+  // raster order of its first pixel, as a scan-order flood fill would give.
+  auto find = [&](int r) {
+    while (runs[r].parent != r) r = runs[r].parent = runs[runs[r].parent].parent;
+    return r;
+  };
+  for (int y = 1; y < H; ++y) {
+    int above = row_start[y - 1];
+    for (int r = row_start[y]; r < row_start[y + 1]; ++r) {
+      while (above < row_start[y] && runs[above].x1 < runs[r].x0) ++above;
+      for (int k = above; k < row_start[y] && runs[k].x0 <= runs[r].x1; ++k) {
+        const int a = find(k), b = find(r);
+        if (a != b) runs[std::max(a, b)].parent = std::min(a, b);
+      }
     }
   }
-
-  // Connected regions (4-connectivity) by a scan-order flood fill: labels follow raster order,
-  // so they are deterministic.
   seg.labels.reset(W, H, 0);
+  std::vector<int> run_label(runs.size());
+  std::vector<int> root_label(runs.size(), 0);
   std::vector<RegionStats> stats(1);
-  std::vector<int> stack;
-  for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      if (!inner(x, y) || seg.labels(x, y)) continue;
-      const int label = static_cast<int>(stats.size());
-      RegionStats s;
-      stack.assign(1, y * W + x);
-      seg.labels(x, y) = label;
-      while (!stack.empty()) {
-        const int p = stack.back();
-        stack.pop_back();
-        const int px = p % W, py = p / W;
-        const double h = map.height(px, py);
-        ++s.area;
-        s.sum_h += h;
-        s.min_h = std::min(s.min_h, h);
-        s.sum_x += px;
-        s.sum_y += py;
-        s.x0 = std::min(s.x0, px);
-        s.y0 = std::min(s.y0, py);
-        s.x1 = std::max(s.x1, px);
-        s.y1 = std::max(s.y1, py);
-        const int nx[4] = {px - 1, px + 1, px, px};
-        const int ny[4] = {py, py, py - 1, py + 1};
-        for (int k = 0; k < 4; ++k) {
-          if (nx[k] < 0 || ny[k] < 0 || nx[k] >= W || ny[k] >= H) continue;
-          if (!inner(nx[k], ny[k]) || seg.labels(nx[k], ny[k])) continue;
-          seg.labels(nx[k], ny[k]) = label;
-          stack.push_back(ny[k] * W + nx[k]);
-        }
-      }
-      stats.push_back(s);
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const int root = find(static_cast<int>(r));
+    if (!root_label[root]) {
+      root_label[root] = static_cast<int>(stats.size());
+      stats.emplace_back();
     }
+    const int label = run_label[r] = root_label[root];
+    const Run& run = runs[r];
+    RegionStats& st = stats[label];
+    std::int32_t* lab = seg.labels.row(run.y);
+    const float* h = map.height.row(run.y);
+    for (int x = run.x0; x <= run.x1; ++x) {
+      lab[x] = label;
+      st.sum_h += h[x];
+      st.min_h = std::min(st.min_h, static_cast<double>(h[x]));
+    }
+    const int len = run.x1 - run.x0 + 1;
+    st.area += len;
+    st.sum_x += 0.5 * len * (run.x0 + run.x1);
+    st.sum_y += static_cast<double>(len) * run.y;
+    st.x0 = std::min(st.x0, run.x0);
+    st.x1 = std::max(st.x1, run.x1);
+    st.y0 = std::min(st.y0, run.y);
+    st.y1 = std::max(st.y1, run.y);
   }
   seg.region_count = static_cast<int>(stats.size()) - 1;
 
@@ -171,52 +197,45 @@ Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
     c.bounds = {s.x0, s.y0, s.x1 - s.x0 + 1, s.y1 - s.y0 + 1};
     c.centroid = {s.sum_x / s.area, s.sum_y / s.area};
     c.mean_height_mm = s.sum_h / s.area;
-    // Least squares in centred coordinates; normal equations are well conditioned there.
-    Eigen::Matrix3d A3 = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b3 = Eigen::Vector3d::Zero();
+    // Least squares in centred coordinates (well conditioned there), from moments gathered in
+    // one pass: A = sum phi phi^T, b = sum phi h, and sum h^2 for the residuals.
     Eigen::Matrix<double, 6, 6> A6 = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> b6 = Eigen::Matrix<double, 6, 1>::Zero();
+    double sum_h2 = 0;
     std::vector<float> heights;
-    heights.reserve(s.area);
-    for (int y = s.y0; y <= s.y1; ++y) {
-      for (int x = s.x0; x <= s.x1; ++x) {
-        if (seg.labels(x, y) != label) continue;
-        const double dx = x - c.centroid.x(), dy = y - c.centroid.y(), h = map.height(x, y);
+    if (config.surface_percentile > 0) heights.reserve(s.area);
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      if (run_label[r] != label) continue;
+      const Run& run = runs[r];
+      const float* h = map.height.row(run.y);
+      const double dy = run.y - c.centroid.y();
+      for (int x = run.x0; x <= run.x1; ++x) {
+        const double dx = x - c.centroid.x(), hv = h[x];
         Eigen::Matrix<double, 6, 1> phi;
         phi << 1, dx, dy, dx * dx, dx * dy, dy * dy;
-        A6 += phi * phi.transpose();
-        b6 += phi * h;
-        heights.push_back(static_cast<float>(h));
+        A6.selfadjointView<Eigen::Lower>().rankUpdate(phi);
+        b6 += phi * hv;
+        sum_h2 += hv * hv;
+        if (config.surface_percentile > 0) heights.push_back(h[x]);
       }
     }
-    A3 = A6.topLeftCorner<3, 3>();
-    b3 = b6.head<3>();
+    A6 = A6.selfadjointView<Eigen::Lower>();
+    const Eigen::Matrix3d A3 = A6.topLeftCorner<3, 3>();
+    const Eigen::Vector3d b3 = b6.head<3>();
     const Eigen::Vector3d plane = A3.ldlt().solve(b3);
-    double ss_plane = 0, ss_quadric = 0;
-    Eigen::Matrix<double, 6, 1> quadric = Eigen::Matrix<double, 6, 1>::Zero();
-    const bool quadric_ok = s.area >= 12;
-    if (quadric_ok) quadric = A6.ldlt().solve(b6);
-    for (int y = s.y0; y <= s.y1; ++y) {
-      for (int x = s.x0; x <= s.x1; ++x) {
-        if (seg.labels(x, y) != label) continue;
-        const double dx = x - c.centroid.x(), dy = y - c.centroid.y(), h = map.height(x, y);
-        const double rp = h - (plane[0] + plane[1] * dx + plane[2] * dy);
-        ss_plane += rp * rp;
-        if (quadric_ok) {
-          const double rq = h - (quadric[0] + quadric[1] * dx + quadric[2] * dy + quadric[3] * dx * dx +
-                                 quadric[4] * dx * dy + quadric[5] * dy * dy);
-          ss_quadric += rq * rq;
-        }
-      }
-    }
+    // Residual sum of squares of a least-squares fit: sum h^2 - c^T b.
+    const double ss_plane = std::max(0.0, sum_h2 - plane.dot(b3));
     c.plane_rms_mm = std::sqrt(ss_plane / s.area);
     c.coefficients.head<3>() = plane;
     c.fit = SurfaceFit::plane;
     c.fit_rms_mm = c.plane_rms_mm;
-    if (quadric_ok && c.plane_rms_mm > config.plane_rms_tolerance_mm && quadric.allFinite()) {
-      c.fit = SurfaceFit::quadric;
-      c.coefficients = quadric;
-      c.fit_rms_mm = std::sqrt(ss_quadric / s.area);
+    if (s.area >= 12 && c.plane_rms_mm > config.plane_rms_tolerance_mm) {
+      const Eigen::Matrix<double, 6, 1> quadric = A6.ldlt().solve(b6);
+      if (quadric.allFinite()) {
+        c.fit = SurfaceFit::quadric;
+        c.coefficients = quadric;
+        c.fit_rms_mm = std::sqrt(std::max(0.0, sum_h2 - quadric.dot(b6)) / s.area);
+      }
     }
     // Slope in mm of height per mm across the image plane.
     const double gx = plane[1] / pitch_mm, gy = plane[2] / pitch_mm;

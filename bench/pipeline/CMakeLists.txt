@@ -1,0 +1,1 @@
+fge_add_benchmark(fge_pipeline_bench SOURCES pipeline_bench.cpp LIBS fge_pipeline)
