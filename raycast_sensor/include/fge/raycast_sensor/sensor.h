@@ -51,6 +51,7 @@ enum class Quantisation {
 enum class PatternMode {
   noise_model,  // Gaussian decoding error in projector columns (fast, the default)
   gray_code,    // render Gray-code stripe images and their inverses as the camera sees them, decode per pixel
+  gray_code_phase_shift,  // Gray code for the period, plus 4-step phase shift for sub-pixel columns
 };
 
 // What happens to pixels whose supersamples straddle a depth edge.
@@ -77,6 +78,7 @@ struct PatternConfig {
   double intensity_noise = 0.01;  // camera noise per image (std, same units)
   double min_contrast = 0.02;     // |I - I_inverse| below this on any bit = undecodable pixel
   double blur_px = 0.3;           // projector defocus, std in projector pixels
+  int phase_period_px = 16;       // phase-shift fringe period in projector columns (power of two)
 };
 
 struct SensorConfig {

@@ -1,0 +1,85 @@
+// Writing a Frame as files a person and the pipeline can read (BOP-style PNGs plus JSON).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "fge/core/error.h"
+#include "fge/raycast_sensor/sensor.h"
+
+namespace fge::sensor {
+namespace {
+
+void write_png(const std::string& path, const cv::Mat& image) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, image);
+  } catch (const cv::Exception& e) {
+    throw Error(path, std::string("cannot write PNG: ") + e.what());
+  }
+  if (!ok) throw Error(path, "cannot write PNG");
+}
+
+}  // namespace
+
+Image<std::uint8_t> shaded_preview_bgr(const Frame& frame) {
+  const int width = frame.depth_mm.width(), height = frame.depth_mm.height();
+  Image<std::uint8_t> out(3 * width, height, 0);
+  const Eigen::Vector3f light = Eigen::Vector3f(-0.3f, -0.4f, -1.0f).normalized();  // camera frame, from above-left
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      std::uint8_t* bgr = out.row(y) + 3 * x;
+      if (!frame.valid(x, y)) {
+        const bool seen = frame.ideal_depth_mm(x, y) > 0;  // hole in a surface (shadow...) vs nothing there
+        bgr[0] = 0, bgr[1] = 0, bgr[2] = seen ? 110 : 30;
+        continue;
+      }
+      const float shade = std::max(0.0f, frame.normal(x, y).dot(light));
+      const auto grey = static_cast<std::uint8_t>(std::clamp(40.0f + 215.0f * shade, 0.0f, 255.0f));
+      bgr[0] = bgr[1] = bgr[2] = grey;
+    }
+  }
+  return out;
+}
+
+void write_frame(const Frame& frame, const std::string& directory) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(directory, ec);
+  if (ec) throw Error(directory, "cannot create output directory: " + ec.message());
+  const int width = frame.depth_mm.width(), height = frame.depth_mm.height();
+  if (width == 0 || height == 0) throw Error(directory, "frame is empty");
+  const fs::path dir(directory);
+
+  cv::Mat depth16(height, width, CV_16UC1), valid(height, width, CV_8UC1), ids(height, width, CV_16UC1);
+  cv::Mat depth8(height, width, CV_8UC1);
+  const double scale = frame.camera.depth_scale;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const bool ok = frame.valid(x, y) != 0;
+      depth16.at<std::uint16_t>(y, x) = ok ? encode_depth16(frame.depth_mm(x, y), scale) : 0;
+      depth8.at<std::uint8_t>(y, x) = ok ? encode_depth8(frame.depth_mm(x, y), frame.config.working_range) : 0;
+      valid.at<std::uint8_t>(y, x) = ok ? 255 : 0;
+      ids.at<std::uint16_t>(y, x) = frame.instance_id(x, y);
+    }
+  }
+  write_png((dir / "depth.png").string(), depth16);
+  if (frame.config.quantisation == Quantisation::depth8) write_png((dir / "depth8.png").string(), depth8);
+  write_png((dir / "valid.png").string(), valid);
+  write_png((dir / "instance.png").string(), ids);
+  Image<std::uint8_t> preview = shaded_preview_bgr(frame);
+  write_png((dir / "preview.png").string(), cv::Mat(height, width, CV_8UC3, preview.data()));
+  save_camera(frame.camera, (dir / "camera.json").string());
+
+  const std::string sensor_path = (dir / "sensor.json").string();
+  std::ofstream out(sensor_path);
+  nlohmann::json j = {{"sensor", to_json(frame.config)}, {"seed", frame.seed}};
+  out << j.dump(2) << "\n";
+  if (!out) throw Error(sensor_path, "cannot write sensor configuration");
+}
+
+}  // namespace fge::sensor
