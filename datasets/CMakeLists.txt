@@ -3,7 +3,11 @@
 add_library(fge_datasets
   src/parts.cpp
   src/bin.cpp
-  src/pile.cpp)
+  src/pile.cpp
+  src/config.cpp
+  src/generate.cpp
+  src/sha256.cpp
+  src/dataset.cpp)
 target_include_directories(fge_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fge_datasets
   PUBLIC fge_core fge_raycast_sensor Eigen3::Eigen nlohmann_json::nlohmann_json

@@ -139,6 +139,8 @@ class PileWorld {
     info.m_startWorldTransform = pose;
     info.m_friction = btScalar(physics.friction);
     info.m_restitution = btScalar(physics.restitution);
+    info.m_rollingFriction = btScalar(physics.rolling_friction_mm * kUnitsPerMm);
+    info.m_spinningFriction = btScalar(physics.rolling_friction_mm * kUnitsPerMm);
     info.m_linearDamping = btScalar(physics.linear_damping);
     info.m_angularDamping = btScalar(physics.angular_damping);
     info.m_linearSleepingThreshold = btScalar(0.5 * physics.settle_linear_mm_s * kUnitsPerMm);
@@ -204,6 +206,7 @@ void PhysicsConfig::validate(const std::string& source) const {
   check(settle_angular_rad_s > 0, "settle_angular_rad_s", "must be positive");
   check(std::isfinite(gravity_mm_s2) && gravity_mm_s2 > 0, "gravity_mm_s2", "must be positive");
   check(friction >= 0 && friction <= 10, "friction", "must be in [0, 10]");
+  check(rolling_friction_mm >= 0 && rolling_friction_mm <= 10, "rolling_friction_mm", "must be in [0, 10] mm");
   check(restitution >= 0 && restitution <= 1, "restitution", "must be in [0, 1]");
   check(linear_damping >= 0 && linear_damping <= 1, "linear_damping", "must be in [0, 1]");
   check(angular_damping >= 0 && angular_damping <= 1, "angular_damping", "must be in [0, 1]");
@@ -336,7 +339,7 @@ sensor::Scene make_scene(const BinConfig& bin, const std::vector<Part>& models, 
   sensor::Scene scene;
   scene.meshes.push_back(make_bin_mesh(bin));
   for (const auto& m : models) scene.meshes.push_back(m.mesh);
-  scene.instances.push_back({0, Eigen::Isometry3f::Identity(), 0});
+  scene.instances.push_back({0, Eigen::Isometry3f::Identity(), kBinInstanceId});
   int id = 1;
   for (const auto& p : pile.parts) scene.instances.push_back({p.model + 1, p.pose, id++});
   return scene;
@@ -350,6 +353,7 @@ nlohmann::json to_json(const PhysicsConfig& p) {
           {"settle_angular_rad_s", p.settle_angular_rad_s},
           {"gravity_mm_s2", p.gravity_mm_s2},
           {"friction", p.friction},
+          {"rolling_friction_mm", p.rolling_friction_mm},
           {"restitution", p.restitution},
           {"linear_damping", p.linear_damping},
           {"angular_damping", p.angular_damping},
@@ -365,6 +369,7 @@ PhysicsConfig physics_from_json(const nlohmann::json& j, const std::string& sour
                integer_field("settle_steps", &p.settle_steps), number_field("settle_linear_mm_s", &p.settle_linear_mm_s),
                number_field("settle_angular_rad_s", &p.settle_angular_rad_s),
                number_field("gravity_mm_s2", &p.gravity_mm_s2), number_field("friction", &p.friction),
+               number_field("rolling_friction_mm", &p.rolling_friction_mm),
                number_field("restitution", &p.restitution), number_field("linear_damping", &p.linear_damping),
                number_field("angular_damping", &p.angular_damping),
                number_field("collision_margin_mm", &p.collision_margin_mm),

@@ -99,7 +99,7 @@ TEST(Pile, SceneHasBinThenPartsWithInstanceIds) {
   const auto scene = make_scene(config.bin, models, pile);
   ASSERT_EQ(scene.meshes.size(), models.size() + 1);
   ASSERT_EQ(scene.instances.size(), pile.parts.size() + 1);
-  EXPECT_EQ(scene.instances[0].instance_id, 0);
+  EXPECT_EQ(scene.instances[0].instance_id, kBinInstanceId);
   for (std::size_t i = 1; i < scene.instances.size(); ++i) {
     EXPECT_EQ(scene.instances[i].instance_id, static_cast<int>(i));
     EXPECT_EQ(scene.instances[i].mesh, pile.parts[i - 1].model + 1);

@@ -17,13 +17,16 @@
 namespace fge::datasets {
 
 struct PhysicsConfig {
-  double time_step_s = 1.0 / 240.0;
-  int max_steps = 1500;           // per drop wave
+  double time_step_s = 1.0 / 480.0;  // 240 Hz lets thin parts jitter and settle later
+  int max_steps = 2000;           // per drop wave
   int settle_steps = 20;          // consecutive quiet steps that count as "at rest"
   double settle_linear_mm_s = 10.0;
   double settle_angular_rad_s = 0.5;
   double gravity_mm_s2 = 9810.0;
   double friction = 0.6;
+  // Resistance to rolling (Bullet's rolling friction, a lever arm): without it cylinders and
+  // tubes roll on the flat floor for many seconds.
+  double rolling_friction_mm = 0.5;
   double restitution = 0.05;
   double linear_damping = 0.05;
   double angular_damping = 0.2;
@@ -64,7 +67,10 @@ struct Pile {
 // config.parts[i]) into the bin. `scene_key` is derive_key(dataset seed, scene index).
 Pile pile_parts(const PileConfig& config, const std::vector<Part>& models, std::uint64_t scene_key);
 
-// The scene the sensor renders: meshes = [bin, models...], instances = [bin (instance_id 0),
+// The bin's id in the sensor's instance map (parts are 1, 2, ...; 0 is nothing at all).
+constexpr int kBinInstanceId = 65535;
+
+// The scene the sensor renders: meshes = [bin, models...], instances = [bin (kBinInstanceId),
 // parts (instance_id 1, 2, ... in pile order)].
 sensor::Scene make_scene(const BinConfig& bin, const std::vector<Part>& models, const Pile& pile);
 

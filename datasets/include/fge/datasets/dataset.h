@@ -1,0 +1,104 @@
+#pragma once
+// Datasets on disk in BOP layout, written atomically and verified on reading.
+//
+//   DIR/camera.json                       BOP camera (fx, fy, cx, cy, width, height, depth_scale)
+//   DIR/models/obj_000001.ply ...         part models, mm (ASCII PLY)
+//   DIR/models/models_info.json           per obj_id: diameter, min_x/y/z, size_x/y/z (mm), name
+//   DIR/<split>/000000/scene_camera.json  {"0": {cam_K, depth_scale, cam_R_w2c, cam_t_w2c}}
+//   DIR/<split>/000000/scene_gt.json      {"0": [{obj_id, cam_R_m2c (row-major), cam_t_m2c (mm)}, ...]}
+//   DIR/<split>/000000/scene_gt_info.json {"0": [{instance_id, px_count_visib}, ...]}
+//   DIR/<split>/000000/scene_pile.json    world poses and simulation statistics of the pile
+//   DIR/<split>/000000/depth/000000.png   16-bit depth, depth_mm = value * depth_scale, 0 = invalid
+//   DIR/<split>/000000/instance/000000.png 16-bit instance map: gt index + 1, 65535 = bin, 0 = nothing
+//   DIR/manifest.json                     full configuration, seed, versions, size + SHA-256 of every file
+//
+// Everything is written into DIR.partial and renamed to DIR at the very end (manifest last), so an
+// interrupted run never leaves a DIR that looks complete. The output is byte-identical for the
+// same configuration whatever the number of threads.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "fge/core/camera.h"
+#include "fge/core/image.h"
+#include "fge/datasets/config.h"
+#include "fge/raycast_sensor/scene.h"
+
+namespace fge::datasets {
+
+struct WriteOptions {
+  int threads = 1;     // scenes generated in parallel (0 = all hardware threads)
+  bool force = false;  // replace an existing dataset at the destination
+  // Called after each scene (from worker threads, one call at a time); throwing aborts the run.
+  std::function<void(int scenes_done, int scenes_total)> progress;
+};
+
+struct WriteSummary {
+  int scenes = 0;
+  int parts = 0;          // parts at rest in all scenes
+  int fell_out = 0;       // parts that ended outside the bin and were replaced or dropped
+  int unsettled = 0;      // scenes whose last drop wave hit the step limit before coming to rest
+  long long steps = 0;    // physics steps in all scenes
+};
+
+// Generates scenes 0 .. scene_count-1 and writes them to `directory`. Throws fge::Error when the
+// destination exists (without force, or when it is not an fge dataset), or on any failure; the
+// destination is then untouched.
+WriteSummary write_dataset(const DatasetConfig& config, int scene_count, const std::string& directory,
+                           const WriteOptions& options = {});
+
+// An ASCII PLY of a mesh (mm), as BOP's models/ folder holds them.
+std::string mesh_to_ply(const sensor::TriangleMesh& mesh);
+
+struct GroundTruthPart {
+  int obj_id = 0;       // 1-based model id (models/obj_XXXXXX.ply)
+  int instance_id = 0;  // value in the instance map
+  Eigen::Isometry3d model_to_camera = Eigen::Isometry3d::Identity();  // mm
+  int visible_pixels = 0;
+};
+
+struct DatasetScene {
+  int scene_index = 0;
+  CameraIntrinsics camera;
+  Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();  // mm
+  Image<float> depth_mm;               // 0 = invalid
+  Image<std::uint16_t> instance_id;    // 0 = nothing, kBinInstanceId = bin, else a part
+  std::vector<GroundTruthPart> parts;
+};
+
+// A dataset opened for reading.
+class Dataset {
+ public:
+  // Reads DIR/manifest.json and checks every file it lists (present, same size, same SHA-256
+  // unless verify_hashes is false). Throws fge::Error naming the first missing, truncated or
+  // altered file.
+  static Dataset open(const std::string& directory, bool verify_hashes = true);
+
+  const std::string& directory() const { return directory_; }
+  int scene_count() const { return scene_count_; }
+  const std::string& split() const { return split_; }
+  const CameraIntrinsics& camera() const { return camera_; }
+  const nlohmann::json& manifest() const { return manifest_; }
+  // The configuration that generated the dataset (from the manifest).
+  DatasetConfig config() const;
+
+  // Throws fge::Error naming the file for a missing, unreadable or inconsistent file.
+  DatasetScene load_scene(int scene_index) const;
+
+ private:
+  std::string directory_;
+  nlohmann::json manifest_;
+  int scene_count_ = 0;
+  std::string split_;
+  CameraIntrinsics camera_;
+};
+
+// Throws fge::Error naming the first bad file; returns the number of files checked.
+int verify_dataset(const std::string& directory);
+
+}  // namespace fge::datasets
