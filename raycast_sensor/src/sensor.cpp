@@ -110,6 +110,30 @@ struct Sample {
   bool hit = false, backface = false, lit = false;
 };
 
+// A standard normal deviate from one counter draw, by inverting the normal CDF (Acklam's rational
+// approximation, relative error < 1.2e-9): several times cheaper than Box-Muller's log/sqrt/cos.
+inline double standard_normal(CounterRng& rng) {
+  static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                                 1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+  static constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                                 6.680131188771972e+01, -1.328068155288572e+01};
+  static constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                                 -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+  static constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                                 3.754408661907416e+00};
+  const double p = (static_cast<double>(rng.next_u64() >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
+  constexpr double low = 0.02425;
+  if (p < low || p > 1.0 - low) {
+    const double q = std::sqrt(-2.0 * std::log(p < low ? p : 1.0 - p));
+    const double x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+                     ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+    return p < low ? x : -x;
+  }
+  const double q = p - 0.5, r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+}
+
 // Gray-code bit k (0 = least significant) of stripe n.
 inline int gray_bit(int n, int k) { return ((n ^ (n >> 1)) >> k) & 1; }
 
@@ -123,14 +147,10 @@ inline double gray_pattern(double u, int k, int projector_width, double blur) {
   double r = std::fmod(u + 0.5 - half_period, 2 * half_period);
   if (r < 0) r += 2 * half_period;
   const double distance = std::min(r, 2 * half_period - r);
+  if (distance > 6.0 * blur) return bit;  // the blur no longer reaches this far from a transition
   const double smooth = 0.5 * std::erfc(-distance / (blur * std::numbers::sqrt2));  // Phi(distance / blur)
   return bit ? smooth : 1.0 - smooth;
 }
-
-struct RenderCounters {
-  std::atomic<long> hits{0}, backfaces{0};
-  std::atomic<int> backface_instance{-1};
-};
 
 class BlockRenderer {
  public:
@@ -283,9 +303,11 @@ class BlockRenderer {
     double z = s.z;
     if (noise.enabled && noise.decoding_sigma_px > 0) {
       // Decoding error in projector columns, larger at grazing view (the stripe image is compressed).
-      const double sigma = noise.decoding_sigma_px / std::pow(std::max(s.cos_camera, 1e-3f), noise.grazing_exponent);
-      rng = CounterRng(derive_key(s_.decoding_key, static_cast<std::uint64_t>(y) * s_.width + x), 2 * sample);
-      z = s_.triangulate(s.u_projector + sigma * rng.normal(), camera_direction(x, y, sample));
+      const double cos_camera = std::max(s.cos_camera, 1e-3f);
+      const double sigma = noise.decoding_sigma_px / (noise.grazing_exponent == 1.0 ? cos_camera
+                                                                                    : std::pow(cos_camera, noise.grazing_exponent));
+      rng = CounterRng(derive_key(s_.decoding_key, static_cast<std::uint64_t>(y) * s_.width + x), sample);
+      z = s_.triangulate(s.u_projector + sigma * standard_normal(rng), camera_direction(x, y, sample));
     }
     return in_range(z) ? z : std::numeric_limits<double>::quiet_NaN();
   }
@@ -347,7 +369,7 @@ class BlockRenderer {
     const int image_count = 2 * bits + (phase ? 4 : 0);
     if (s_.config.noise.enabled && p.intensity_noise > 0) {
       CounterRng rng(derive_key(s_.intensity_key, static_cast<std::uint64_t>(y) * s_.width + x));
-      for (int i = 0; i < image_count; ++i) image[i] += p.intensity_noise * rng.normal();
+      for (int i = 0; i < image_count; ++i) image[i] += p.intensity_noise * standard_normal(rng);
     }
     int gray = 0;
     for (int k = 0; k < bits; ++k) {
@@ -379,9 +401,19 @@ class BlockRenderer {
                                      : Eigen::Vector3f::Zero();
     const double z = s_.config.pattern_mode == PatternMode::noise_model ? measure_noise_model(x, y, lane)
                                                                          : measure_pattern(x, y, lane);
-    const bool valid = !std::isnan(z);
-    frame_.depth_mm(x, y) = valid ? static_cast<float>(z) : 0.0f;
-    frame_.valid(x, y) = valid ? 1 : 0;
+    const double quantised = std::isnan(z) ? 0.0 : quantise(z);
+    frame_.depth_mm(x, y) = static_cast<float>(quantised);
+    frame_.valid(x, y) = quantised > 0.0 ? 1 : 0;
+  }
+
+  // The sensor's output format: what a depth PNG would give back.
+  double quantise(double z) const {
+    const SensorConfig& config = s_.config;
+    if (config.quantisation == Quantisation::depth16)
+      return decode_depth16(encode_depth16(z, config.camera.depth_scale), config.camera.depth_scale);
+    if (config.quantisation == Quantisation::depth8)
+      return decode_depth8(encode_depth8(z, config.working_range), config.working_range);
+    return z;
   }
 
   const Setup& s_;
@@ -394,41 +426,55 @@ class BlockRenderer {
   std::vector<Sample> samples_;
 };
 
-// Drops edge pixels at random (noise on) and quantises like the sensor's output format.
-void post_process(const Setup& s, Frame& frame) {
+// Drops pixels on depth edges at random (noise on), rows [y0, y1). Reads only ideal depth, which
+// is final once all tiles are traced, so row bands can run in parallel.
+void drop_edge_pixels(const Setup& s, Frame& frame, int y0, int y1) {
   const SensorConfig& config = s.config;
   const double dropout = config.noise.enabled ? config.noise.edge_dropout_probability : 0.0;
+  if (dropout <= 0) return;
   const Image<float>& ideal = frame.ideal_depth_mm;
-  for (int y = 0; y < s.height; ++y) {
+  const float threshold = static_cast<float>(config.edge_threshold_mm);
+  for (int y = y0; y < y1; ++y) {
     for (int x = 0; x < s.width; ++x) {
       if (!frame.valid(x, y)) continue;
-      float& depth = frame.depth_mm(x, y);
-      if (dropout > 0) {
-        const float here = ideal(x, y);
-        auto jump = [&](int nx, int ny) {
-          if (nx < 0 || ny < 0 || nx >= s.width || ny >= s.height) return false;
-          const float there = ideal(nx, ny);
-          return there == 0.0f || std::abs(there - here) > config.edge_threshold_mm;
-        };
-        if (jump(x - 1, y) || jump(x + 1, y) || jump(x, y - 1) || jump(x, y + 1)) {
-          CounterRng rng(derive_key(s.dropout_key, static_cast<std::uint64_t>(y) * s.width + x));
-          if (rng.uniform() < dropout) {
-            depth = 0.0f;
-            frame.valid(x, y) = 0;
-            continue;
-          }
-        }
+      const float here = ideal(x, y);
+      auto jump = [&](int nx, int ny) {
+        if (nx < 0 || ny < 0 || nx >= s.width || ny >= s.height) return false;
+        const float there = ideal(nx, ny);
+        return there == 0.0f || std::abs(there - here) > threshold;
+      };
+      if (!(jump(x - 1, y) || jump(x + 1, y) || jump(x, y - 1) || jump(x, y + 1))) continue;
+      CounterRng rng(derive_key(s.dropout_key, static_cast<std::uint64_t>(y) * s.width + x));
+      if (rng.uniform() < dropout) {
+        frame.depth_mm(x, y) = 0.0f;
+        frame.valid(x, y) = 0;
       }
-      double quantised = depth;
-      if (config.quantisation == Quantisation::depth16) {
-        quantised = decode_depth16(encode_depth16(depth, config.camera.depth_scale), config.camera.depth_scale);
-      } else if (config.quantisation == Quantisation::depth8) {
-        quantised = decode_depth8(encode_depth8(depth, config.working_range), config.working_range);
-      }
-      depth = static_cast<float>(quantised);
-      if (quantised <= 0.0) frame.valid(x, y) = 0;
     }
   }
+}
+
+// Runs task(worker, i) for i in [0, count) on thread_count workers (the caller is worker 0), with
+// flush-to-zero set in each; the first exception is rethrown in the caller.
+template <class Task>
+void parallel_for(int thread_count, int count, Task&& task) {
+  std::atomic<int> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  auto worker = [&](int worker_index) {
+    try {
+      FlushDenormals flush;
+      for (int i; (i = next.fetch_add(1)) < count;) task(worker_index, i);
+    } catch (...) {
+      std::lock_guard lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = count;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < std::min(thread_count, count); ++t) threads.emplace_back(worker, t);
+  worker(0);
+  for (auto& thread : threads) thread.join();
+  if (error) std::rethrow_exception(error);
 }
 
 Setup make_setup(const SensorConfig& config, std::uint64_t seed) {
@@ -637,45 +683,36 @@ Frame Sensor::render(const SensorConfig& config, std::uint64_t seed) const {
   const int tile_count = tiles_x * tiles_y;
   const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int thread_count = std::clamp(config.threads > 0 ? config.threads : hardware, 1, tile_count);
-  std::atomic<int> next_tile{0};
-  RenderCounters counters;
-  std::mutex error_mutex;
-  std::exception_ptr error;
-
   // Each pixel's result depends only on the scene, the config, the seed and its coordinates, so
   // the order in which threads take tiles changes nothing.
-  auto worker = [&] {
-    try {
-      FlushDenormals flush;
-      BlockRenderer renderer(setup, impl_->meshes, impl_->instances, impl_->top, frame);
-      long hits = 0, backfaces = 0;
-      int backface_instance = -1;
-      for (int tile; (tile = next_tile.fetch_add(1)) < tile_count;) {
-        const int tx = (tile % tiles_x) * kTile, ty = (tile / tiles_x) * kTile;
-        for (int by = ty; by < std::min(ty + kTile, height); by += kBlock)
-          for (int bx = tx; bx < std::min(tx + kTile, width); bx += kBlock)
-            renderer.render_block(bx, by, hits, backfaces, backface_instance);
-      }
-      counters.hits += hits;
-      counters.backfaces += backfaces;
-      if (backface_instance >= 0) counters.backface_instance = backface_instance;
-    } catch (...) {
-      std::lock_guard lock(error_mutex);
-      if (!error) error = std::current_exception();
-    }
+  std::vector<BlockRenderer> renderers;
+  for (int t = 0; t < thread_count; ++t) renderers.emplace_back(setup, impl_->meshes, impl_->instances, impl_->top, frame);
+  struct Counts {
+    long hits = 0, backfaces = 0;
+    int backface_instance = -1;
   };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < thread_count; ++t) threads.emplace_back(worker);
-  worker();
-  for (auto& thread : threads) thread.join();
-  if (error) std::rethrow_exception(error);
-
-  if (counters.hits > 0 && 2 * counters.backfaces > counters.hits)
-    throw Error("scene", "the camera is inside an object: " +
-                             std::to_string(100 * counters.backfaces / counters.hits) +
+  std::vector<Counts> counts(thread_count);
+  parallel_for(thread_count, tile_count, [&](int worker, int tile) {
+    const int tx = (tile % tiles_x) * kTile, ty = (tile / tiles_x) * kTile;
+    Counts& c = counts[worker];
+    for (int by = ty; by < std::min(ty + kTile, height); by += kBlock)
+      for (int bx = tx; bx < std::min(tx + kTile, width); bx += kBlock)
+        renderers[worker].render_block(bx, by, c.hits, c.backfaces, c.backface_instance);
+  });
+  Counts total;
+  for (const Counts& c : counts) {
+    total.hits += c.hits;
+    total.backfaces += c.backfaces;
+    if (c.backface_instance >= 0) total.backface_instance = c.backface_instance;
+  }
+  if (total.hits > 0 && 2 * total.backfaces > total.hits)
+    throw Error("scene", "the camera is inside an object: " + std::to_string(100 * total.backfaces / total.hits) +
                              "% of camera rays hit back faces (e.g. of instance id " +
-                             std::to_string(counters.backface_instance.load()) + ")");
-  post_process(setup, frame);
+                             std::to_string(total.backface_instance) + ")");
+  constexpr int kRowsPerBand = 32;
+  parallel_for(thread_count, (height + kRowsPerBand - 1) / kRowsPerBand, [&](int, int band) {
+    drop_edge_pixels(setup, frame, band * kRowsPerBand, std::min(height, (band + 1) * kRowsPerBand));
+  });
   if (config.fill_holes) fill_depth_holes(frame.depth_mm, frame.valid, frame.filled, config.fill_max_hole_pixels);
   return frame;
 }
