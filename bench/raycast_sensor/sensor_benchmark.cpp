@@ -309,6 +309,16 @@ void BM_RecommitPoses(benchmark::State& state) {
 }
 BENCHMARK(BM_RecommitPoses)->Unit(benchmark::kMicrosecond);
 
+// Building the Embree scenes of a fresh pile (what a one-shot sensor::render pays per scene).
+void BM_BuildSensor(benchmark::State& state) {
+  const Scene scene = make_pile(7);
+  for (auto _ : state) {
+    Sensor sensor(scene);
+    benchmark::DoNotOptimize(sensor.embree_scene());
+  }
+}
+BENCHMARK(BM_BuildSensor)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace fge::sensor
 BENCHMARK_MAIN();

@@ -518,12 +518,27 @@ Setup make_setup(const SensorConfig& config, std::uint64_t seed) {
 
 }  // namespace
 
+// Embree's last error message on this thread (Embree keeps error codes per thread too).
+thread_local std::string last_embree_error;
+
+// One Embree device for the process: creating one per scene costs milliseconds (thread pools),
+// and datasets/ renders thousands of scenes. Devices are thread-safe.
+RTCDevice shared_device() {
+  static RTCDevice device = [] {
+    RTCDevice d = rtcNewDevice(nullptr);
+    if (!d) throw Error("embree", "cannot create an Embree device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+    rtcSetDeviceErrorFunction(
+        d, [](void*, RTCError, const char* message) { last_embree_error = message ? message : ""; }, nullptr);
+    return d;
+  }();
+  return device;
+}
+
 struct Sensor::Impl {
   RTCDevice device = nullptr;
   RTCScene top = nullptr;
   std::vector<MeshData> meshes;
   std::vector<InstanceData> instances;
-  std::string last_error;
 
   ~Impl() {
     if (top) rtcReleaseScene(top);
@@ -536,7 +551,7 @@ struct Sensor::Impl {
 
   void check(const std::string& what) {
     const RTCError code = rtcGetDeviceError(device);
-    if (code != RTC_ERROR_NONE) throw Error(what, "Embree error " + std::to_string(code) + ": " + last_error);
+    if (code != RTC_ERROR_NONE) throw Error(what, "Embree error " + std::to_string(code) + ": " + last_embree_error);
   }
 
   void build_mesh(const TriangleMesh& mesh, std::size_t index) {
@@ -643,13 +658,8 @@ struct Sensor::Impl {
 Sensor::Sensor(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   if (scene.meshes.empty()) throw Error("scene", "empty scene: no meshes");
   Impl::validate_instances(scene.instances, scene.meshes.size());
-  impl_->device = rtcNewDevice(nullptr);
-  if (!impl_->device) throw Error("embree", "cannot create an Embree device (error " +
-                                                std::to_string(rtcGetDeviceError(nullptr)) + ")");
-  rtcSetDeviceErrorFunction(
-      impl_->device,
-      [](void* user, RTCError, const char* message) { static_cast<Impl*>(user)->last_error = message ? message : ""; },
-      impl_.get());
+  impl_->device = shared_device();
+  rtcRetainDevice(impl_->device);
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) impl_->build_mesh(scene.meshes[m], m);
   impl_->set_instances(scene.instances);
 }
