@@ -32,13 +32,17 @@ struct Config {
   int height = 480;
   int orientations = 8;
   int density_percent = 50;
-  auto key() const { return std::tuple(mask, width, height, orientations, density_percent); }
+  // 0: solid rotated rectangle (one run a row); 1: two finger footprints (two runs a row);
+  // 2: random 50 % mask (about mask/4 runs a row: where fft overtakes row runs).
+  int shape = 0;
+  auto key() const { return std::tuple(mask, width, height, orientations, density_percent, shape); }
 };
 
 // N orientations of a solid rectangle (mask x 0.6 mask) rotated over pi, as a gripper's contact
 // region: one or two row runs a row, like real rotated masks.
-std::vector<Mask> rotated_masks(int side, int n) {
+std::vector<Mask> rotated_masks(int side, int n, int shape = 0) {
   std::vector<Mask> masks;
+  std::mt19937_64 rng(77);
   const double half = side / 2.0;
   for (int i = 0; i < n; ++i) {
     const double theta = 3.14159265358979 * i / n;
@@ -48,7 +52,10 @@ std::vector<Mask> rotated_masks(int side, int n) {
       for (int u = 0; u < side; ++u) {
         const double dx = u - side / 2, dy = v - side / 2;
         const double x = c * dx + s * dy, y = -s * dx + c * dy;
-        m(u, v) = (std::fabs(x) <= half * 0.98 && std::fabs(y) <= half * 0.6) ? 1 : 0;
+        if (shape == 0) m(u, v) = (std::fabs(x) <= half * 0.98 && std::fabs(y) <= half * 0.6) ? 1 : 0;
+        if (shape == 1)
+          m(u, v) = (std::fabs(std::fabs(x) - half * 0.75) <= half * 0.2 && std::fabs(y) <= half * 0.6) ? 1 : 0;
+        if (shape == 2) m(u, v) = (rng() & 1) ? 1 : 0;
       }
     masks.push_back(std::move(m));
   }
@@ -102,7 +109,7 @@ double naive_seconds(const Config& c, bool& scaled) {
   static std::map<decltype(c.key()), std::pair<double, bool>> cache;
   auto it = cache.find(c.key());
   if (it == cache.end()) {
-    const auto masks = rotated_masks(c.mask, c.orientations);
+    const auto masks = rotated_masks(c.mask, c.orientations, c.shape);
     const auto image = random_image(c.width, c.height, c.density_percent);
     const double per_row = double(c.width) * c.mask * c.mask * c.orientations;
     const int rows = std::clamp(static_cast<int>(4e8 / per_row), 1, c.height);
@@ -119,7 +126,7 @@ double naive_seconds(const Config& c, bool& scaled) {
 }
 
 void run_kernel(benchmark::State& state, std::string kernel, Mode mode, Config c, int threads) {
-  const auto masks = rotated_masks(c.mask, c.orientations);
+  const auto masks = rotated_masks(c.mask, c.orientations, c.shape);
   const auto image = random_image(c.width, c.height, c.density_percent);
   KernelOptions options;
   options.threads = threads;
@@ -214,6 +221,16 @@ void register_all() {
       }
     }
   }
+  // Mask shapes with more row runs, counts only: where fft overtakes fast's row runs (and auto
+  // must follow).
+  for (const std::string kernel : {"fft", "integral", "fast", "auto"})
+    for (auto [mask, shape, name] : {std::tuple{129, 1, "fingers"}, {65, 2, "random"}, {129, 2, "random"}}) {
+      Config c{mask, 640, 480, 8, 50};
+      c.shape = shape;
+      benchmark::RegisterBenchmark(("kernel/" + kernel + "/count/mask:" + std::to_string(mask) + "/roi:640x480/N:8/density:50/shape:" + name).c_str(),
+                                   run_kernel, kernel, Mode::count, c, 1)
+          ->Unit(benchmark::kMillisecond);
+    }
   // Threads: the fastest kernel on both cores (a shared machine: indicative only).
   for (const std::string kernel : {"fast"}) {
     const Config c{65, 640, 480, 8, 50};
