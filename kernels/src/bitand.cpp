@@ -44,6 +44,7 @@ void accumulate_baseline(std::uint64_t* __restrict acc, const std::uint64_t* __r
                          const MaskWord* words, std::size_t word_count, std::size_t n) {
   FGE_BITAND_ACCUMULATE_BODY
 }
+#if defined(__x86_64__) || defined(__i386__)
 __attribute__((target("popcnt"))) void accumulate_popcnt(std::uint64_t* __restrict acc,
                                                          const std::uint64_t* __restrict window,
                                                          const MaskWord* words,
@@ -55,15 +56,23 @@ __attribute__((target("avx512f,avx512vl,avx512bw,avx512vpopcntdq,popcnt"))) void
     std::size_t word_count, std::size_t n) {
   FGE_BITAND_ACCUMULATE_BODY
 }
+#define FGE_BITAND_X86 1
+#endif
 #undef FGE_BITAND_ACCUMULATE_BODY
 
 Accumulate choose_accumulate() {
   const char* forced = std::getenv("FGE_KERNEL_ISA");
   const std::string isa = forced ? forced : "";
+#ifdef FGE_BITAND_X86
   const bool has_popcnt = __builtin_cpu_supports("popcnt");
   const bool has_avx512 = has_popcnt && __builtin_cpu_supports("avx512f") &&
                           __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
                           __builtin_cpu_supports("avx512vpopcntdq");
+#else
+  // Not x86: the compiler's own popcount is the only variant.
+  const bool has_popcnt = false, has_avx512 = false;
+  const Accumulate accumulate_popcnt = accumulate_baseline, accumulate_avx512 = accumulate_baseline;
+#endif
   if (isa == "scalar") return accumulate_baseline;
   if (isa == "avx2") {
     if (!has_popcnt) throw Error("FGE_KERNEL_ISA=avx2", "not available (CPU lacks POPCNT)");

@@ -295,6 +295,16 @@ TEST_P(Conformance, Empty_full_and_tiny_inputs) {
       ASSERT_NO_FATAL_FAILURE(check(rng, c));
     }
   }
+  // Masks over 65535 pixels: counts no longer fit 16 bits (fast switches to 32-bit lanes).
+  {
+    Case c;
+    c.image = random_binary(rng, 40, 30, 0.9);
+    c.masks = {Mask(257, 259, 1), random_binary(rng, 259, 257, 0.99)};
+    c.roi = {36, 27, 4, 3};  // touches the right and bottom borders
+    c.border = 1;
+    c.what = "huge masks";
+    ASSERT_NO_FATAL_FAILURE(check(rng, c));
+  }
   // Nearly saturated images: a few holes (or specks) that early stopping must not skip.
   for (std::uint8_t fill : {0, 1}) {
     Case c;
