@@ -12,6 +12,7 @@ namespace fge::cli {
 void add_grasp_command(CLI::App& app);   // cmd_grasp.cpp: depth map -> ranked grasps + overlay
 void add_render_command(CLI::App& app);  // cmd_render.cpp: one scene -> synthetic sensor frame
 void add_gen_command(CLI::App& app);     // cmd_gen.cpp: a dataset of piled scenes
+void add_compare_command(CLI::App& app); // cmd_compare.cpp: every kernel against naive, identical and timed
 
 // The command line as typed, recorded in every output so a result says how it was made.
 inline std::string& invocation() {

@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
 #ifdef FGE_HAVE_GEN_COMMAND
   fge::cli::add_gen_command(app);
 #endif
+#ifdef FGE_HAVE_COMPARE_COMMAND
+  fge::cli::add_compare_command(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,172 @@
+// `fge compare-kernels`: the whole pipeline once per kernel on one depth map, checked against
+// naive at every level (counts, decisions, candidates, ranked grasps bit for bit) and timed.
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "fge/analysis/compare_kernels.h"
+#include "fge/core/error.h"
+#include "fge/kernels/registry.h"
+#include "fge/pipeline/pipeline.h"
+#include "fge/pipeline/synthetic_scene.h"
+
+namespace fge::cli {
+namespace {
+
+struct CompareOptionsCli {
+  std::string depth, camera, gripper = "two_finger", config, out, kernels;
+  // Unset flags keep this sentinel, so a user's 0 or -1 still reaches validation.
+  static constexpr int unset = std::numeric_limits<int>::min();
+  int orientations = unset, candidates = unset, repetitions = 5;
+  bool no_raw = false;
+};
+
+// A shipped gripper may be named without a path (a copy of cmd_grasp.cpp's helper, to be shared).
+std::string resolve_gripper(const std::string& name) {
+  if (name.find('/') != std::string::npos || name.ends_with(".json")) return name;
+  return std::string(FGE_GRIPPER_DIR) + "/" + name + ".json";
+}
+
+std::vector<std::string> split_names(const std::string& list) {
+  std::vector<std::string> names;
+  std::stringstream in(list);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    if (name.empty()) throw Error("--kernels " + list, "empty kernel name in the list");
+    names.push_back(name);
+  }
+  if (names.empty()) throw Error("--kernels", "no kernel named");
+  return names;
+}
+
+// A time or ratio with two decimals; "-" when not measured (an injected kernel, a failure).
+std::string format_number(const std::optional<double>& v) {
+  if (!v) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", *v);
+  return buf;
+}
+
+// Returns true when every kernel is identical to naive.
+bool run_compare(const CompareOptionsCli& o, const std::string& command_line) {
+  using namespace fge::pipeline;
+  PipelineConfig config = o.config.empty() ? PipelineConfig{} : load_pipeline_config(o.config);
+  if (o.orientations != o.unset) config.graspability.orientations = o.orientations;
+  if (o.candidates != o.unset) config.segmentation.max_candidates = o.candidates;
+  const std::vector<std::string> names = o.kernels.empty() ? kernels::kernel_names() : split_names(o.kernels);
+  for (const std::string& n : names) {  // unknown names fail before any work
+    try {
+      kernels::find_kernel(n);
+    } catch (const Error& e) {
+      throw Error("--kernels " + n, e.message());
+    }
+  }
+
+  const std::string gripper_path = resolve_gripper(o.gripper);
+  const GripperDescription gripper = load_gripper(gripper_path);
+  CameraIntrinsics camera;
+  Image<float> depth;
+  std::string depth_source;
+  if (o.depth.empty()) {
+    if (!o.camera.empty()) throw Error("--camera", "given without --depth");
+    const SyntheticScene scene = builtin_scene();
+    camera = scene.camera;
+    depth = render_depth(scene);
+    depth_source = "builtin";
+  } else {
+    if (o.camera.empty()) throw Error("--camera", "required with --depth (BOP camera.json or a 3x3 matrix file)");
+    camera = load_camera(o.camera);
+    depth = load_depth(o.depth, camera, config.depth);
+    depth_source = o.depth;
+  }
+  analysis::CompareOptions options;
+  options.repetitions = o.repetitions;
+  options.check_raw_outputs = !o.no_raw;
+  if (!config.segmentation.workspace_mask_path.empty())
+    options.workspace_mask = load_workspace_mask(config.segmentation.workspace_mask_path);
+
+  const analysis::CompareReport report = analysis::compare_kernels(depth, camera, gripper, config, names, options);
+
+  if (!o.out.empty()) {
+    nlohmann::json doc;
+    doc["fge_version"] = FGE_VERSION;
+    doc["command"] = command_line;
+    doc["input"] = {{"depth", depth_source},
+                    {"camera", o.camera.empty() ? std::string("builtin") : o.camera},
+                    {"gripper", gripper_path}};
+    doc["gripper"] = to_json(gripper);
+    doc["report"] = to_json(report);
+    std::ofstream out(o.out);
+    if (!out) throw Error(o.out, "cannot write");
+    out << doc.dump(2) << "\n";
+    if (!out) throw Error(o.out, "error while writing");
+  }
+
+  std::printf("fge compare-kernels: %s %dx%d, gripper %s (%d orientations, %.4f mm/px): %zu candidates, %zu grasps; "
+              "median of %d runs\n",
+              depth_source.c_str(), report.image_size.width, report.image_size.height, gripper.name.c_str(),
+              report.orientations, report.pitch_mm, report.candidates, report.grasps, report.repetitions);
+  // "grasp." = the graspability stage alone, where the kernels run; the rest does not depend on them.
+  std::printf("%-10s %-7s %-10s %11s %9s %11s %15s\n", "kernel", "counts", "identical", "median ms", "x naive",
+              "grasp. ms", "grasp. x naive");
+  for (const analysis::KernelComparison& k : report.kernels) {
+    const std::string identical = k.reference ? (k.identical ? "reference" : "NOT REPEATABLE") : (k.identical ? "yes" : "NO");
+    std::printf("%-10s %-7s %-10s %11s %9s %11s %15s\n", k.kernel.c_str(), k.computes_counts ? "yes" : "no",
+                identical.c_str(), format_number(k.median_ms).c_str(), format_number(k.x_naive).c_str(),
+                format_number(k.median_graspability_ms).c_str(), format_number(k.x_naive_graspability).c_str());
+  }
+  for (const analysis::KernelComparison& k : report.kernels)
+    for (const analysis::Mismatch& m : k.mismatches) std::printf("  %s\n", m.message.c_str());
+  if (!o.out.empty()) std::printf("wrote %s\n", o.out.c_str());
+  std::printf("%s\n", report.all_identical() ? "all kernels identical to naive" : "KERNELS DIFFER from naive");
+  return report.all_identical();
+}
+
+}  // namespace
+
+void add_compare_command(CLI::App& app) {
+  auto o = std::make_shared<CompareOptionsCli>();
+  std::string known;
+  for (const auto& n : kernels::kernel_names()) known += (known.empty() ? "" : ",") + n;
+  CLI::App* cmd = app.add_subcommand(
+      "compare-kernels",
+      "Prove the count kernels interchangeable on one depth map: run the whole pipeline with each\n"
+      "kernel and check, against naive, every candidate's count maps T_i, C_i (kernels that count),\n"
+      "its decision maps (T_i >= t, C_i >= 1), each candidate's best pose and the ranked grasps\n"
+      "(every field, doubles bit for bit). Times each kernel's pipeline (median of --repetitions\n"
+      "runs, alternating kernels) and its ratio to naive measured in the same run.\n"
+      "Without --depth it runs on the built-in synthetic scene.\n"
+      "Exit status: 0 all kernels identical, 1 some kernel differs or failed (its first mismatch\n"
+      "is printed), 2 bad input.");
+  cmd->add_option("--depth", o->depth, "Depth map (as for `fge grasp`: 16-bit/8-bit PNG, .npy, TIFF/EXR)");
+  cmd->add_option("--camera", o->camera, "Intrinsics: BOP camera.json or a 3x3 matrix text file (required with --depth)");
+  cmd->add_option("--gripper", o->gripper,
+                  "Gripper description JSON, or the name of a shipped one (two_finger, vacuum,\n"
+                  "three_finger_closing, three_finger_opening, mask_pair)")
+      ->capture_default_str();
+  cmd->add_option("--config", o->config, "Pipeline configuration JSON (as for `fge grasp`); flags override it");
+  cmd->add_option("--orientations,-N", o->orientations, "N, orientations (default 8)");
+  cmd->add_option("--candidates,-K", o->candidates, "K, candidate segments kept (default 9)");
+  cmd->add_option("--kernels", o->kernels, "Comma-separated kernels to compare (default all: " + known + "); naive is always run as the reference");
+  cmd->add_option("--repetitions,-R", o->repetitions, "Pipeline runs per kernel for the median time")->capture_default_str();
+  cmd->add_flag("--no-raw", o->no_raw, "Skip the per-candidate count and decision map check (grasps only)");
+  cmd->add_option("--out", o->out, "Write the full report as JSON to this file");
+  cmd->callback([o]() {
+    if (!run_compare(*o, invocation())) {
+      // main() maps every non-zero code to 2 (bad input); "kernels differ" is 1, so leave here,
+      // after the report is written and stdout flushed.
+      std::fflush(stdout);
+      std::cout.flush();
+      std::exit(1);
+    }
+  });
+}
+
+}  // namespace fge::cli
