@@ -81,7 +81,7 @@ std::string number_text(float v) {
   return std::string(buf, result.ptr);
 }
 
-nlohmann::json models_info(const std::vector<Part>& models) {
+nlohmann::json models_info(const DatasetConfig& config, const std::vector<Part>& models) {
   nlohmann::json info = nlohmann::json::object();
   for (std::size_t i = 0; i < models.size(); ++i) {
     const auto& mesh = models[i].mesh;
@@ -93,6 +93,10 @@ nlohmann::json models_info(const std::vector<Part>& models) {
     info[std::to_string(i + 1)] = {{"diameter", diameter}, {"min_x", lo.x()}, {"min_y", lo.y()}, {"min_z", lo.z()},
                                    {"size_x", hi.x() - lo.x()}, {"size_y", hi.y() - lo.y()}, {"size_z", hi.z() - lo.z()},
                                    {"name", mesh.name}};
+    // The dimensions actually used (defaults filled in, jitter applied), for the record.
+    if (config.pile.parts[i].kind != "stl")
+      info[std::to_string(i + 1)]["dimensions_mm"] =
+          resolved_dimensions(config.pile.parts[i], derive_key(config.seed, kModelStream + i));
   }
   return info;
 }
@@ -241,7 +245,7 @@ WriteSummary write_dataset(const DatasetConfig& config, int scene_count, const s
     for (std::size_t i = 0; i < models.size(); ++i)
       files.push_back(write_file(partial, "models/obj_" + six_digits(static_cast<int>(i) + 1) + ".ply",
                                  mesh_to_ply(models[i].mesh)));
-    files.push_back(write_file(partial, "models/models_info.json", json_text(models_info(models))));
+    files.push_back(write_file(partial, "models/models_info.json", json_text(models_info(config, models))));
 
     int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     threads = std::min(threads, scene_count);

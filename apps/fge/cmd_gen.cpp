@@ -1,0 +1,136 @@
+// `fge gen`: a dataset of piled scenes (physics pile + structured-light render) in BOP layout.
+
+#include <chrono>
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "fge/core/error.h"
+#include "fge/datasets/config.h"
+#include "fge/datasets/dataset.h"
+
+namespace fge::cli {
+namespace {
+
+struct GenOptions {
+  std::string out;
+  int scenes = 10;
+  std::uint64_t seed = 1;
+  std::string config_file;
+  std::string parts;
+  int count = 0;
+  int threads = 1;
+  bool force = false;
+  bool print_config = false;
+  std::string split;
+};
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) items.push_back(item);
+  return items;
+}
+
+// --parts: kind names with default dimensions, or .stl files, in equal proportions.
+std::vector<datasets::PartSpec> parts_from_flag(const std::string& text) {
+  std::vector<datasets::PartSpec> parts;
+  for (const auto& item : split_list(text)) {
+    datasets::PartSpec spec;
+    const bool is_stl = item.size() > 4 && (item.ends_with(".stl") || item.ends_with(".STL"));
+    if (is_stl) {
+      spec.kind = "stl";
+      spec.stl_path = item;
+      const auto slash = item.find_last_of('/');
+      spec.name = item.substr(slash == std::string::npos ? 0 : slash + 1, item.size() - 4 - (slash == std::string::npos ? 0 : slash + 1));
+    } else {
+      spec.kind = item;
+    }
+    datasets::validate(spec, "--parts " + item);
+    parts.push_back(spec);
+  }
+  if (parts.empty()) throw Error("--parts", "no part kinds given");
+  return parts;
+}
+
+void run_gen(const GenOptions& o, const CLI::App& app) {
+  datasets::DatasetConfig config;
+  if (!o.config_file.empty()) config = datasets::load_dataset_config(o.config_file);
+  if (app.count("--seed")) config.seed = o.seed;
+  if (!o.parts.empty()) config.pile.parts = parts_from_flag(o.parts);
+  if (app.count("--count")) config.pile.count = o.count;
+  if (!o.split.empty()) config.split = o.split;
+  config.validate(o.config_file.empty() ? "config" : o.config_file);
+  if (o.print_config) {
+    std::cout << datasets::to_json(config).dump(2) << "\n";
+    return;
+  }
+  if (o.out.empty()) throw Error("--out", "is required (the dataset directory to create)");
+
+  const auto start = std::chrono::steady_clock::now();
+  datasets::WriteOptions write;
+  write.threads = o.threads;
+  write.force = o.force;
+  write.progress = [&](int done, int total) {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double per_scene = seconds / done;
+    std::cerr << "\rfge gen: scene " << done << "/" << total << "  " << std::fixed;
+    std::cerr.precision(2);
+    std::cerr << per_scene << " s/scene, " << (total - done) * per_scene << " s left   " << std::flush;
+  };
+  std::cerr << "fge gen: " << o.scenes << " scenes of " << config.pile.count << " parts, seed " << config.seed
+            << ", into " << o.out << " ("
+            << (o.threads == 0 ? std::string("all cores") : o.threads == 1 ? std::string("1 thread") : std::to_string(o.threads) + " threads")
+            << ")\n";
+  const auto summary = datasets::write_dataset(config, o.scenes, o.out, write);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cerr << "\nfge gen: wrote " << summary.scenes << " scenes, " << summary.parts << " parts at rest ("
+            << summary.fell_out << " fell out of the bin, " << summary.unsettled << " scenes hit the step limit) in ";
+  std::cerr.precision(1);
+  std::cerr << seconds << " s to " << o.out << "\n";
+}
+
+}  // namespace
+
+void add_gen_command(CLI::App& app) {
+  auto opts = std::make_shared<GenOptions>();
+  CLI::App* gen = app.add_subcommand(
+      "gen",
+      "Generate a dataset of piled scenes: parts dropped into a bin by rigid-body physics (Bullet), each\n"
+      "pile rendered by the structured-light sensor, written in BOP layout (camera.json, models/,\n"
+      "<split>/<scene>/{scene_camera,scene_gt,scene_gt_info}.json, depth/ and instance/ PNGs) with a\n"
+      "manifest.json holding the full configuration and the SHA-256 of every file. Written into\n"
+      "DIR.partial and renamed at the end, so an interrupted run never leaves a complete-looking DIR.\n"
+      "Scene k depends only on the seed, the configuration and k: the output is byte-identical\n"
+      "whatever --threads.");
+  gen->add_option("--out,-o", opts->out, "dataset directory to create (refused if it exists, unless --force)");
+  gen->add_option("--scenes,-n", opts->scenes, "number of scenes to generate")->check(CLI::Range(1, 10000000));
+  gen->add_option("--seed,-s", opts->seed, "random seed of the dataset (overrides the config file's \"seed\"; default 1)");
+  gen->add_option("--config,-c", opts->config_file,
+                  "JSON configuration: {\"seed\", \"split\", \"pile\": {\"bin\", \"parts\", \"count\", "
+                  "\"drop_height_mm\", \"physics\"}, \"sensor\": {...}}; see --print-config for every key")
+      ->check(CLI::ExistingFile);
+  gen->add_option("--parts,-p", opts->parts,
+                  "part mix, comma separated, equal weights: box, cylinder, nut, washer, tube, l_bracket, bolt "
+                  "(default dimensions) or paths to .stl files in mm (overrides the config's \"parts\")");
+  gen->add_option("--count", opts->count, "parts per scene (overrides the config's pile.count; default 20)")
+      ->check(CLI::Range(1, 2000));
+  gen->add_option("--threads,-j", opts->threads, "scenes generated in parallel (0 = all cores; default 1)")
+      ->check(CLI::Range(0, 1024));
+  gen->add_option("--split", opts->split, "BOP split folder for the scenes (default \"test\")");
+  gen->add_flag("--force", opts->force, "replace an existing dataset at --out (only an fge dataset or an empty folder)");
+  gen->add_flag("--print-config", opts->print_config,
+                "print the effective configuration as JSON (a starting point for --config) and exit");
+  gen->callback([opts, gen] { run_gen(*opts, *gen); });
+}
+
+}  // namespace fge::cli

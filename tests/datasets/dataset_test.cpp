@@ -1,0 +1,234 @@
+#include "fge/datasets/dataset.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "fge/core/error.h"
+#include "fge/datasets/config.h"
+#include "fge/datasets/generate.h"
+#include "fge/datasets/sha256.h"
+
+namespace fge::datasets {
+namespace {
+namespace fs = std::filesystem;
+
+// A few parts, a small bin and a small image keep every dataset test well under a second.
+DatasetConfig tiny_config(std::uint64_t seed = 11) {
+  DatasetConfig config;
+  config.seed = seed;
+  config.pile.bin.inner_length_mm = 80;
+  config.pile.bin.inner_width_mm = 60;
+  config.pile.bin.wall_height_mm = 30;
+  config.pile.parts = {PartSpec{.kind = "nut"}, PartSpec{.kind = "washer"}};
+  config.pile.count = 4;
+  config.pile.drop_height_mm = 5;
+  config.pile.physics.max_steps = 500;
+  config.sensor.camera = {.fx = 145, .fy = 145, .cx = 79.5, .cy = 59.5, .width = 160, .height = 120, .depth_scale = 0.1};
+  return config;
+}
+
+class TempDir {
+ public:
+  TempDir() : path_(fs::temp_directory_path() / ("fge_dataset_test_" + std::to_string(::getpid()) + "_" +
+                                                 ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  fs::path path_;
+};
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Sha256, KnownVectors) {
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  Sha256 h;  // the same bytes fed in odd pieces
+  const std::string million(1000000, 'a');
+  for (std::size_t i = 0; i < million.size(); i += 777) h.update(std::string_view(million).substr(i, 777));
+  EXPECT_EQ(h.hex_digest(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(GenerateScene, RendersThePileWithGroundTruth) {
+  const DatasetConfig config = tiny_config();
+  const GeneratedScene g = generate_scene(config, 0);
+  ASSERT_FALSE(g.pile.parts.empty());
+  EXPECT_EQ(g.frame.depth_mm.width(), 160);
+  EXPECT_EQ(g.model_to_camera.size(), g.pile.parts.size());
+  // Parts are seen, and where a part is seen its depth is near its pose's camera depth.
+  int part_pixels = 0;
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) {
+      const int id = g.frame.instance_id(x, y);
+      if (id < 1 || id > static_cast<int>(g.pile.parts.size())) continue;
+      ++part_pixels;
+      if (g.frame.valid(x, y))
+        EXPECT_NEAR(g.frame.depth_mm(x, y), g.model_to_camera[id - 1].translation().z(), 20.0);
+    }
+  EXPECT_GT(part_pixels, 20);
+  // Camera 350 mm above the floor looking down: an empty floor pixel reads about 350 mm.
+  const GeneratedScene again = generate_scene(config, 0);
+  EXPECT_TRUE(again.frame.depth_mm == g.frame.depth_mm);
+  EXPECT_TRUE(again.frame.instance_id == g.frame.instance_id);
+}
+
+TEST(Dataset, WriteThenReadBack) {
+  TempDir tmp;
+  const DatasetConfig config = tiny_config();
+  const auto summary = write_dataset(config, 2, (tmp / "ds").string());
+  EXPECT_EQ(summary.scenes, 2);
+  EXPECT_FALSE(fs::exists(tmp / "ds.partial"));
+  const Dataset ds = Dataset::open((tmp / "ds").string());
+  EXPECT_EQ(ds.scene_count(), 2);
+  EXPECT_EQ(ds.camera().width, 160);
+  EXPECT_EQ(to_json(ds.config()), to_json(config));
+  EXPECT_TRUE(fs::exists(tmp / "ds/models/obj_000001.ply"));
+  EXPECT_TRUE(fs::exists(tmp / "ds/models/models_info.json"));
+
+  const GeneratedScene g = generate_scene(config, 1);
+  const DatasetScene scene = ds.load_scene(1);
+  ASSERT_EQ(scene.parts.size(), g.pile.parts.size());
+  for (std::size_t i = 0; i < scene.parts.size(); ++i) {
+    EXPECT_EQ(scene.parts[i].obj_id, g.pile.parts[i].model + 1);
+    EXPECT_EQ(scene.parts[i].instance_id, static_cast<int>(i) + 1);
+    EXPECT_TRUE(scene.parts[i].model_to_camera.matrix().isApprox(g.model_to_camera[i].matrix(), 1e-9));
+  }
+  EXPECT_TRUE(scene.world_to_camera.matrix().isApprox(config.sensor.camera_pose.inverse().matrix(), 1e-12));
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) {
+      EXPECT_EQ(scene.instance_id(x, y), g.frame.instance_id(x, y));
+      const float expected = g.frame.valid(x, y) ? g.frame.depth_mm(x, y) : 0.0f;
+      ASSERT_NEAR(scene.depth_mm(x, y), expected, 0.051) << x << "," << y;
+    }
+  EXPECT_NE(error_of([&] { ds.load_scene(2); }).find("no scene 2"), std::string::npos);
+}
+
+TEST(Dataset, ByteIdenticalWhateverThreads) {
+  TempDir tmp;
+  const DatasetConfig config = tiny_config(5);
+  write_dataset(config, 3, (tmp / "one").string(), {.threads = 1});
+  write_dataset(config, 3, (tmp / "two").string(), {.threads = 2});
+  std::vector<std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(tmp / "one"))
+    if (entry.is_regular_file()) files.push_back(fs::relative(entry.path(), tmp / "one").string());
+  EXPECT_GT(files.size(), 10u);
+  for (const auto& f : files) EXPECT_EQ(file_bytes(tmp / "one" / f), file_bytes(tmp / "two" / f)) << f;
+}
+
+TEST(Dataset, TruncatedOrCorruptedFileIsNamed) {
+  TempDir tmp;
+  const auto dir = tmp / "ds";
+  write_dataset(tiny_config(), 1, dir.string());
+  const fs::path depth = dir / "test/000000/depth/000000.png";
+  const std::string original = file_bytes(depth);
+  fs::resize_file(depth, original.size() - 7);
+  std::string message = error_of([&] { Dataset::open(dir.string()); });
+  EXPECT_NE(message.find("depth/000000.png"), std::string::npos) << message;
+  EXPECT_NE(message.find("truncated"), std::string::npos) << message;
+
+  std::string flipped = original;
+  flipped[flipped.size() / 2] ^= 0x10;
+  std::ofstream(depth, std::ios::binary | std::ios::trunc).write(flipped.data(), flipped.size());
+  message = error_of([&] { Dataset::open(dir.string()); });
+  EXPECT_NE(message.find("depth/000000.png"), std::string::npos) << message;
+  EXPECT_NE(message.find("SHA-256"), std::string::npos) << message;
+
+  std::ofstream(depth, std::ios::binary | std::ios::trunc).write(original.data(), original.size());
+  EXPECT_NO_THROW(Dataset::open(dir.string()));
+  fs::remove(dir / "test/000000/scene_gt.json");
+  message = error_of([&] { Dataset::open(dir.string()); });
+  EXPECT_NE(message.find("scene_gt.json"), std::string::npos) << message;
+  EXPECT_NE(message.find("missing"), std::string::npos) << message;
+}
+
+TEST(Dataset, InterruptedWritingLeavesNoCompleteLookingDataset) {
+  TempDir tmp;
+  const auto dir = tmp / "ds";
+  WriteOptions options;
+  options.progress = [](int done, int total) {
+    if (done == 1) throw Error("test", "interrupted");
+  };
+  EXPECT_THROW(write_dataset(tiny_config(), 3, dir.string(), options), Error);
+  EXPECT_FALSE(fs::exists(dir));
+  if (fs::exists(tmp / "ds.partial")) EXPECT_THROW(Dataset::open((tmp / "ds.partial").string()), Error);
+  // A crashed run's leftovers (a .partial with no manifest) never open, and the next run clears them.
+  fs::create_directories(tmp / "ds.partial/test/000000");
+  EXPECT_NE(error_of([&] { Dataset::open((tmp / "ds.partial").string()); }).find("manifest.json"), std::string::npos);
+  write_dataset(tiny_config(), 1, dir.string());
+  EXPECT_NO_THROW(Dataset::open(dir.string()));
+  EXPECT_FALSE(fs::exists(tmp / "ds.partial"));
+}
+
+TEST(Dataset, RefusesToOverwriteUnlessForced) {
+  TempDir tmp;
+  const auto dir = tmp / "ds";
+  write_dataset(tiny_config(1), 1, dir.string());
+  const std::string before = file_bytes(dir / "manifest.json");
+  EXPECT_NE(error_of([&] { write_dataset(tiny_config(2), 1, dir.string()); }).find("--force"), std::string::npos);
+  EXPECT_EQ(file_bytes(dir / "manifest.json"), before);
+  write_dataset(tiny_config(2), 1, dir.string(), {.force = true});
+  EXPECT_NE(file_bytes(dir / "manifest.json"), before);
+  EXPECT_EQ(Dataset::open(dir.string()).config().seed, 2u);
+  // Never replaces something that is not a dataset.
+  fs::create_directories(tmp / "precious");
+  std::ofstream(tmp / "precious/notes.txt") << "keep me";
+  EXPECT_THROW(write_dataset(tiny_config(), 1, (tmp / "precious").string(), {.force = true}), Error);
+  EXPECT_TRUE(fs::exists(tmp / "precious/notes.txt"));
+}
+
+TEST(DatasetConfig, JsonRoundTripAndClearErrors) {
+  const DatasetConfig config = tiny_config(77);
+  const DatasetConfig back = dataset_config_from_json(to_json(config), "config");
+  EXPECT_EQ(to_json(back), to_json(config));
+  EXPECT_EQ(back.seed, 77u);
+  auto message = [](const char* text) {
+    return error_of([&] { dataset_config_from_json(nlohmann::json::parse(text), "gen.json"); });
+  };
+  EXPECT_NE(message(R"({"seed": -3})").find("gen.json.seed"), std::string::npos);
+  EXPECT_NE(message(R"({"sead": 3})").find("gen.json.sead"), std::string::npos);
+  EXPECT_NE(message(R"({"split": "a/b"})").find("gen.json.split"), std::string::npos);
+  EXPECT_NE(message(R"({"pile": {"count": -1}})").find("gen.json.pile.count"), std::string::npos);
+  EXPECT_NE(message(R"({"pile": {"parts": [{"kind": "nut", "dimensions": {"thickness": 0}}]}})").find("thickness"),
+            std::string::npos);
+  EXPECT_FALSE(message(R"({"sensor": {"camera": {"fx": -1}}})").empty());
+  TempDir tmp;
+  std::ofstream(tmp / "bad.json") << "{\"seed\": 1,";
+  EXPECT_NE(error_of([&] { load_dataset_config((tmp / "bad.json").string()); }).find("bad.json"), std::string::npos);
+  EXPECT_NE(error_of([&] { load_dataset_config((tmp / "none.json").string()); }).find("none.json"), std::string::npos);
+  EXPECT_THROW(write_dataset(config, 0, (tmp / "x").string()), Error);
+}
+
+TEST(Dataset, PlyOfAPartIsWellFormed) {
+  const Part nut = make_part(PartSpec{.kind = "nut"});
+  const std::string ply = mesh_to_ply(nut.mesh);
+  std::istringstream in(ply);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "ply");
+  EXPECT_NE(ply.find("element vertex " + std::to_string(nut.mesh.vertices.size())), std::string::npos);
+  EXPECT_NE(ply.find("element face " + std::to_string(nut.mesh.triangles.size())), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fge::datasets
