@@ -300,6 +300,17 @@ void check_region(RawCheck& rc, kernels::PreparedKernel& prepared, const RawOutp
   }
 }
 
+// naive's decisions from its counts (what its decide() does, without counting twice).
+void decide_from_counts(RawOutputs& ref, const std::vector<std::int32_t>& thresholds) {
+  ref.decisions.resize(ref.counts.size());
+  for (std::size_t i = 0; i < ref.counts.size(); ++i) {
+    const Image<std::int32_t>& c = ref.counts[i];
+    Image<std::uint8_t>& d = ref.decisions[i];
+    d.resize(c.width(), c.height());
+    for (std::size_t k = 0; k < c.pixels().size(); ++k) d.data()[k] = c.data()[k] >= thresholds[i] ? 1 : 0;
+  }
+}
+
 // Level 1 over every candidate of the reference run.
 void check_raw_outputs(const PipelineResult& ref, const pipeline::PipelineConfig& config, const CompareOptions& options,
                        std::vector<RawCheck>& checks) {
@@ -345,15 +356,13 @@ void check_raw_outputs(const PipelineResult& ref, const pipeline::PipelineConfig
     pipeline::threshold_contact(ref.height_map, w.h, w.window, contact_image);
     ref_contact.counts.resize(gripper.orientations());
     naive_contact->count(contact_image.view(), w.roi, 0, ref_contact.counts);
-    ref_contact.decisions.resize(gripper.orientations());
-    naive_contact->decide(contact_image.view(), w.roi, 0, gripper.contact_threshold, ref_contact.decisions);
+    decide_from_counts(ref_contact, gripper.contact_threshold);
     if (collision) {
       pipeline::threshold_collision(ref.height_map, w.h - w.d, config.graspability.invalid_is_collision, w.window,
                                     collision_image);
       ref_collision.counts.resize(gripper.orientations());
       naive_collision->count(collision_image.view(), w.roi, collision_border, ref_collision.counts);
-      ref_collision.decisions.resize(gripper.orientations());
-      naive_collision->decide(collision_image.view(), w.roi, collision_border, ones, ref_collision.decisions);
+      decide_from_counts(ref_collision, ones);
     }
     for (RawCheck& rc : checks) {
       if (rc.stopped) continue;
