@@ -123,6 +123,9 @@ SensorConfig make_config(const RenderOptions& o) {
   }
   const int width = o.width != RenderOptions::unset ? o.width : config.camera.width;
   const int height = o.height != RenderOptions::unset ? o.height : config.camera.height;
+  if (width < 1 || height < 1)
+    throw Error("--width/--height", "image size must be at least 1x1 (got " + std::to_string(width) + "x" +
+                                        std::to_string(height) + ")");
   if (width != config.camera.width || height != config.camera.height || !std::isnan(o.fx)) {
     // Keep the field of view when only the size changes; centre the principal point.
     const double fx = !std::isnan(o.fx) ? o.fx : config.camera.fx * width / std::max(1, config.camera.width);
@@ -192,6 +195,7 @@ void run_render(const RenderOptions& o) {
   std::cout << "rendered " << config.camera.width << "x" << config.camera.height << " in " << ms(built, rendered)
             << " ms (scene build " << ms(start, built) << " ms): " << 100.0 * valid / pixels << "% valid, "
             << 100.0 * (surface - valid) / pixels << "% holes on surfaces, " << ids.size() << " parts visible\n"
+            << (valid == 0 ? "warning: no valid pixel; is the scene inside the working range (--near, --far) and lit by the projector?\n" : "")
             << "wrote " << o.out << "/{depth.png, valid.png, instance.png, preview.png, camera.json, sensor.json}\n";
 }
 
@@ -229,14 +233,17 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--near", o.near_mm, "Working range start in mm along the optical axis (default 250)");
   cmd->add_option("--far", o.far_mm, "Working range end in mm (default 450)");
   cmd->add_option("--depth-scale", o.depth_scale, "mm per unit of depth.png (default 0.1)");
-  cmd->add_option("--quantisation", o.quantisation, "Sensor output: none | depth16 (default, BOP) | depth8 (256 levels over the working range; also writes depth8.png)");
-  cmd->add_option("--pattern", o.pattern, "Depth model: noise_model (default: Gaussian decoding error) | gray_code | gray_code_phase_shift (render and decode the stripe images)");
+  cmd->add_option("--quantisation", o.quantisation, "Sensor output: none | depth16 (default, BOP) | depth8 (256 levels over the working range; also writes depth8.png)")
+      ->check(CLI::IsMember({"none", "depth16", "depth8"}));
+  cmd->add_option("--pattern", o.pattern, "Depth model: noise_model (default: Gaussian decoding error) | gray_code | gray_code_phase_shift (render and decode the stripe images)")
+      ->check(CLI::IsMember({"noise_model", "gray_code", "gray_code_phase_shift"}));
   cmd->add_flag("--no-noise", o.no_noise, "Turn off decoding noise, camera noise and random edge dropout (geometry only)");
   cmd->add_option("--sigma", o.sigma_px, "Decoding error std in projector columns at normal incidence (default 0.15)");
   cmd->add_option("--max-incidence", o.max_incidence, "Surfaces steeper than this (degrees, to camera or projector) are invalid (default 80)");
   cmd->add_option("--edge-dropout", o.edge_dropout, "Probability that a pixel on a depth edge drops out (default 0.3)");
   cmd->add_option("--supersampling", o.supersampling, "n x n rays per pixel, 1..8 (default 1); edge pixels then mix or drop");
-  cmd->add_option("--edge-mode", o.edge_mode, "With supersampling, a pixel straddling a depth edge: keep | mix (default) | drop");
+  cmd->add_option("--edge-mode", o.edge_mode, "With supersampling, a pixel straddling a depth edge: keep | mix (default) | drop")
+      ->check(CLI::IsMember({"keep", "mix", "drop"}));
   cmd->add_flag("--fill-holes", o.fill_holes, "Fill invalid pixels by a membrane (Laplace) solve, as sensor SDKs offer (default off)");
   cmd->add_option("--threads", o.threads, "Render threads (0 = all cores; default 0)");
   cmd->callback([options] { run_render(*options); });

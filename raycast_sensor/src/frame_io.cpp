@@ -29,6 +29,7 @@ void write_png(const std::string& path, const cv::Mat& image) {
 Image<std::uint8_t> shaded_preview_bgr(const Frame& frame) {
   const int width = frame.depth_mm.width(), height = frame.depth_mm.height();
   Image<std::uint8_t> out(3 * width, height, 0);
+  const double near = frame.config.working_range.near_mm, far = frame.config.working_range.far_mm;
   const Eigen::Vector3f light = Eigen::Vector3f(-0.3f, -0.4f, -1.0f).normalized();  // camera frame, from above-left
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
@@ -38,9 +39,13 @@ Image<std::uint8_t> shaded_preview_bgr(const Frame& frame) {
         bgr[0] = 0, bgr[1] = 0, bgr[2] = seen ? 110 : 30;
         continue;
       }
+      // Lambert shading, darker with distance so stacked tops stand out from the floor.
       const float shade = std::max(0.0f, frame.normal(x, y).dot(light));
-      const auto grey = static_cast<std::uint8_t>(std::clamp(40.0f + 215.0f * shade, 0.0f, 255.0f));
-      bgr[0] = bgr[1] = bgr[2] = grey;
+      const float closeness = std::clamp(static_cast<float>((far - frame.depth_mm(x, y)) / (far - near)), 0.0f, 1.0f);
+      const float grey = std::clamp(30.0f + 225.0f * shade * (0.45f + 0.55f * closeness), 0.0f, 255.0f);
+      const bool was_filled = !frame.filled.empty() && frame.filled(x, y);  // hole-filled: tinted blue
+      bgr[0] = static_cast<std::uint8_t>(grey);
+      bgr[1] = bgr[2] = static_cast<std::uint8_t>(was_filled ? 0.7f * grey : grey);
     }
   }
   return out;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <set>
+#include <thread>
 
 #include "fge/core/error.h"
 #include "test_scenes.h"
@@ -262,6 +263,20 @@ TEST(Sensor, SameSeedSameFrameWhateverTheThreadCount) {
   const Frame pattern_one = sensor.render(config, 5);
   config.threads = 2;
   expect_same_frame(pattern_one, sensor.render(config, 5));
+}
+
+TEST(Sensor, SensorsRenderConcurrently) {
+  // One Embree device is shared by every Sensor in the process: concurrent use must be safe.
+  SensorConfig config;
+  config.threads = 1;
+  const Frame serial = render(pile_scene(), config, 9);
+  Frame parallel[2];
+  std::thread a([&] { parallel[0] = render(pile_scene(), config, 9); });
+  std::thread b([&] { parallel[1] = Sensor(pile_scene()).render(config, 9); });
+  a.join();
+  b.join();
+  expect_same_frame(serial, parallel[0]);
+  expect_same_frame(serial, parallel[1]);
 }
 
 TEST(Sensor, PileSeesEveryPartAndShadowsBesideThem) {

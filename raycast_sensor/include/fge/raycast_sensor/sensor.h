@@ -171,7 +171,8 @@ void fill_depth_holes(Image<float>& depth_mm, Image<std::uint8_t>& valid, Image<
 // preview.png (shaded, for people), camera.json (fge::save_camera) and sensor.json (config + seed).
 void write_frame(const Frame& frame, const std::string& directory);
 
-// A grey shaded picture of the frame (Lambert on the normals, invalid = dark red) as 8-bit BGR rows.
+// A shaded picture of the frame (Lambert on the normals, dimmer with depth; holes on surfaces dark red,
+// nothing hit near-black, hole-filled pixels tinted blue) as 8-bit BGR rows.
 Image<std::uint8_t> shaded_preview_bgr(const Frame& frame);  // width*3 x height
 
 }  // namespace fge::sensor
