@@ -532,7 +532,8 @@ CompareReport compare_kernels(const Image<float>& depth_mm, const CameraIntrinsi
 
 nlohmann::json to_json(const Mismatch& m) {
   nlohmann::json j{{"stage", m.stage}, {"message", m.message}};
-  if (m.stage == "candidates" || m.stage == "grasps" || m.stage == "repeatability") j["repetition"] = m.repetition;
+  // 1-based, as in the message.
+  if (m.stage == "candidates" || m.stage == "grasps" || m.stage == "repeatability") j["run"] = m.repetition + 1;
   if (m.candidate >= 0) j["candidate"] = m.candidate;
   if (m.orientation >= 0) j["orientation"] = m.orientation;
   if (m.rank >= 0) j["rank"] = m.rank;

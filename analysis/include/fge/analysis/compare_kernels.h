@@ -45,7 +45,7 @@ struct Mismatch {
   // "error" (the kernel threw), "contact counts", "contact decisions", "collision counts",
   // "collision decisions", "candidates", "grasps", "repeatability" (naive differed from itself).
   std::string stage;
-  int repetition = 0;   // which pipeline run (candidates, grasps)
+  int repetition = 0;   // which pipeline run, from 0 (candidates, grasps; JSON "run" counts from 1)
   int candidate = -1;   // candidate id
   int orientation = -1; // i
   int rank = -1;        // grasps: rank of the differing grasp (1 = best)
