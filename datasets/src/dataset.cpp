@@ -97,6 +97,8 @@ nlohmann::json models_info(const DatasetConfig& config, const std::vector<Part>&
     if (config.pile.parts[i].kind != "stl")
       info[std::to_string(i + 1)]["dimensions_mm"] =
           resolved_dimensions(config.pile.parts[i], derive_key(config.seed, kModelStream + i));
+    else  // the CAD file lives outside the dataset: record which bytes were used
+      info[std::to_string(i + 1)]["source_sha256"] = sha256_file(config.pile.parts[i].stl_path);
   }
   return info;
 }

@@ -1,6 +1,7 @@
 #include "fge/datasets/pile.h"
 
 #include <cstring>
+#include <filesystem>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -136,6 +137,24 @@ TEST(Pile, TooSmallBinIsAnError) {
   PileConfig config = small_pile(2);
   config.bin.inner_length_mm = 8;
   EXPECT_THROW(pile_parts(config, models_of(config), 1), Error);
+}
+
+}  // namespace
+}  // namespace fge::datasets
+
+namespace fge::datasets {
+namespace {
+
+TEST(Pile, RealCadPartsFromStl) {
+  const std::string path = std::string(FGE_SHARED_DATA_DIR) + "/cad/o2as/15_SLBNR6.stl";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared CAD data";
+  PileConfig config = small_pile(4);
+  config.parts = {PartSpec{.kind = "stl", .name = "m6_nut", .stl_path = path}};
+  const auto models = models_of(config);
+  EXPECT_EQ(models[0].mesh.name, "m6_nut");
+  const Pile pile = pile_parts(config, models, derive_key(3, 0));
+  EXPECT_EQ(pile.parts.size(), 4u);
+  for (const auto& part : pile.parts) EXPECT_LT(part.linear_speed_mm_s, config.physics.settle_linear_mm_s);
 }
 
 }  // namespace
