@@ -282,8 +282,9 @@ void BM_Frame(benchmark::State& state) {
   config.threads = static_cast<int>(state.range(0));
   config.pattern_mode = static_cast<PatternMode>(state.range(1));
   long valid = 0;
+  Frame frame;  // buffers reused from frame to frame, as a dataset generator would
   for (auto _ : state) {
-    const Frame frame = f.sensor.render(config, 1);
+    f.sensor.render_into(config, 1, frame);
     valid = 0;
     for (auto v : frame.valid.pixels()) valid += v;
     benchmark::DoNotOptimize(valid);

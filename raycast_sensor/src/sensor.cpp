@@ -673,16 +673,22 @@ void Sensor::set_instances(const std::vector<Instance>& instances) { impl_->set_
 void* Sensor::embree_scene() const { return impl_->top; }
 
 Frame Sensor::render(const SensorConfig& config, std::uint64_t seed) const {
+  Frame frame;
+  render_into(config, seed, frame);
+  return frame;
+}
+
+void Sensor::render_into(const SensorConfig& config, std::uint64_t seed, Frame& frame) const {
   config.validate("sensor config");
   const Setup setup = make_setup(config, seed);
-  Frame frame;
   const int width = setup.width, height = setup.height;
-  frame.depth_mm.reset(width, height, 0.0f);
-  frame.valid.reset(width, height, 0);
+  // The tile pass writes every pixel of these, so they need no clearing.
+  frame.depth_mm.resize(width, height);
+  frame.valid.resize(width, height);
+  frame.ideal_depth_mm.resize(width, height);
+  frame.instance_id.resize(width, height);
+  frame.normal.resize(width, height);
   frame.filled.reset(width, height, 0);
-  frame.ideal_depth_mm.reset(width, height, 0.0f);
-  frame.instance_id.reset(width, height, 0);
-  frame.normal.reset(width, height, Eigen::Vector3f::Zero());
   frame.camera = config.camera;
   frame.camera_pose = config.camera_pose;
   frame.projector = config.projector;
@@ -724,7 +730,6 @@ Frame Sensor::render(const SensorConfig& config, std::uint64_t seed) const {
     drop_edge_pixels(setup, frame, band * kRowsPerBand, std::min(height, (band + 1) * kRowsPerBand));
   });
   if (config.fill_holes) fill_depth_holes(frame.depth_mm, frame.valid, frame.filled, config.fill_max_hole_pixels);
-  return frame;
 }
 
 Frame render(const Scene& scene, const SensorConfig& config, std::uint64_t seed) {

@@ -254,6 +254,9 @@ TEST(Sensor, SameSeedSameFrameWhateverTheThreadCount) {
   const Frame two = sensor.render(config, 77);
   expect_same_frame(one, two);
   const Frame other_seed = sensor.render(config, 78);
+  Frame reused = other_seed;  // render_into over a used frame gives the same bytes
+  sensor.render_into(config, 77, reused);
+  expect_same_frame(one, reused);
   EXPECT_FALSE(one.depth_mm == other_seed.depth_mm);
   EXPECT_TRUE(one.ideal_depth_mm == other_seed.ideal_depth_mm);
 

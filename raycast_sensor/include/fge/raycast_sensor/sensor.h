@@ -147,6 +147,8 @@ class Sensor {
   // Thread-safe for concurrent calls (not concurrent with set_instances). Throws fge::Error for a
   // bad config, or when the camera sits inside an object.
   Frame render(const SensorConfig& config, std::uint64_t seed) const;
+  // The same into an existing frame, reusing its buffers (no allocation when the size is unchanged).
+  void render_into(const SensorConfig& config, std::uint64_t seed, Frame& frame) const;
 
   // Raw access for benchmarks: the committed top-level RTCScene.
   void* embree_scene() const;
