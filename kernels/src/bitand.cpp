@@ -51,11 +51,13 @@ __attribute__((target("popcnt"))) void accumulate_popcnt(std::uint64_t* __restri
                                                          std::size_t word_count, std::size_t n) {
   FGE_BITAND_ACCUMULATE_BODY
 }
+#ifdef FGE_HAVE_AVX512  // only with FGE_SIMD_DISPATCH, like fast's wide variants
 __attribute__((target("avx512f,avx512vl,avx512bw,avx512vpopcntdq,popcnt"))) void accumulate_avx512(
     std::uint64_t* __restrict acc, const std::uint64_t* __restrict window, const MaskWord* words,
     std::size_t word_count, std::size_t n) {
   FGE_BITAND_ACCUMULATE_BODY
 }
+#endif
 #define FGE_BITAND_X86 1
 #endif
 #undef FGE_BITAND_ACCUMULATE_BODY
@@ -65,9 +67,14 @@ Accumulate choose_accumulate() {
   const std::string isa = forced ? forced : "";
 #ifdef FGE_BITAND_X86
   const bool has_popcnt = __builtin_cpu_supports("popcnt");
+#ifdef FGE_HAVE_AVX512
   const bool has_avx512 = has_popcnt && __builtin_cpu_supports("avx512f") &&
                           __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
                           __builtin_cpu_supports("avx512vpopcntdq");
+#else
+  const bool has_avx512 = false;
+  const Accumulate accumulate_avx512 = accumulate_popcnt;
+#endif
 #else
   // Not x86: the compiler's own popcount is the only variant.
   const bool has_popcnt = false, has_avx512 = false;
@@ -79,7 +86,9 @@ Accumulate choose_accumulate() {
     return accumulate_popcnt;
   }
   if (isa == "avx512") {
-    if (!has_avx512) throw Error("FGE_KERNEL_ISA=avx512", "not available (CPU lacks AVX-512 VPOPCNTDQ)");
+    if (!has_avx512)
+      throw Error("FGE_KERNEL_ISA=avx512",
+                  "not available (CPU lacks AVX-512 VPOPCNTDQ, or built without FGE_SIMD_DISPATCH)");
     return accumulate_avx512;
   }
   if (!isa.empty() && isa != "auto")
