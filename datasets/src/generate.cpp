@@ -1,5 +1,8 @@
 #include "fge/datasets/generate.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "fge/core/error.h"
 #include "fge/core/random.h"
 
@@ -33,6 +36,25 @@ GeneratedScene generate_scene(const DatasetConfig& config, const std::vector<Par
     out.frame = sensor::render(out.scene, sensor_config, derive_key(out.scene_key, kRenderStream));
   }
   return out;
+}
+
+BinImageRegion bin_image_region(const BinConfig& bin, const CameraIntrinsics& camera, const Eigen::Isometry3d& camera_pose) {
+  const Eigen::Isometry3d world_to_camera = camera_pose.inverse();
+  auto project_rectangle = [&](double z) {
+    double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
+    for (const double sx : {-0.5, 0.5})
+      for (const double sy : {-0.5, 0.5}) {
+        const Eigen::Vector3d p = world_to_camera * Eigen::Vector3d(sx * bin.inner_length_mm, sy * bin.inner_width_mm, z);
+        if (!(p.z() > 0)) throw Error("bin", "a bin corner is behind the camera");
+        const double u = camera.fx * p.x() / p.z() + camera.cx, v = camera.fy * p.y() / p.z() + camera.cy;
+        u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+      }
+    // Pixel centres at integers: pixel x covers [x - 0.5, x + 0.5).
+    const int x0 = static_cast<int>(std::ceil(u0 - 0.5)), x1 = static_cast<int>(std::floor(u1 + 0.5));
+    const int y0 = static_cast<int>(std::ceil(v0 - 0.5)), y1 = static_cast<int>(std::floor(v1 + 0.5));
+    return intersect(Rect{x0, y0, x1 - x0, y1 - y0}, Rect{0, 0, camera.width, camera.height});
+  };
+  return {project_rectangle(bin.wall_height_mm), project_rectangle(0.0)};
 }
 
 }  // namespace fge::datasets

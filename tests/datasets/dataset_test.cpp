@@ -232,3 +232,31 @@ TEST(Dataset, PlyOfAPartIsWellFormed) {
 
 }  // namespace
 }  // namespace fge::datasets
+
+namespace fge::datasets {
+namespace {
+
+TEST(GenerateScene, BinImageRegionHoldsEveryPartPixel) {
+  DatasetConfig config;
+  config.pile.count = 6;
+  config.pile.physics.max_steps = 400;
+  config.sensor.camera = {.fx = 145, .fy = 145, .cx = 79.5, .cy = 59.5, .width = 160, .height = 120, .depth_scale = 0.1};
+  const GeneratedScene g = generate_scene(config, 2);
+  const auto region = bin_image_region(config.pile.bin, config.sensor.camera, config.sensor.camera_pose);
+  EXPECT_FALSE(region.inner_at_floor.empty());
+  // Seen from above, the rim rectangle encloses the floor rectangle.
+  EXPECT_EQ(intersect(region.inner_at_rim, region.inner_at_floor), region.inner_at_floor);
+  int part_pixels = 0;
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) {
+      const int id = g.frame.instance_id(x, y);
+      if (id >= 1 && id < kBinInstanceId) {
+        ++part_pixels;
+        EXPECT_TRUE(region.inner_at_rim.contains(x, y)) << x << "," << y;
+      }
+    }
+  EXPECT_GT(part_pixels, 0);
+}
+
+}  // namespace
+}  // namespace fge::datasets

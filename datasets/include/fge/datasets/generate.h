@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "fge/core/image.h"
 #include "fge/datasets/config.h"
 #include "fge/datasets/parts.h"
 #include "fge/datasets/pile.h"
@@ -43,5 +44,14 @@ GeneratedScene generate_scene(const DatasetConfig& config, int scene_index);
 // The same with models built once by make_models(config) (cheaper for many scenes).
 GeneratedScene generate_scene(const DatasetConfig& config, const std::vector<Part>& models, int scene_index,
                               const GenerateOptions& options = {});
+
+// Where the bin's inside appears in the image, for the pipeline's workspace region: the inner
+// rectangle projected at rim height (contains every part; the walls' inner faces show in its
+// margin) and at floor height (only floor and parts). Clamped to the image.
+struct BinImageRegion {
+  Rect inner_at_rim;
+  Rect inner_at_floor;
+};
+BinImageRegion bin_image_region(const BinConfig& bin, const CameraIntrinsics& camera, const Eigen::Isometry3d& camera_pose);
 
 }  // namespace fge::datasets
