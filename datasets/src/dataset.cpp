@@ -341,7 +341,10 @@ Dataset Dataset::open(const std::string& directory, bool verify_hashes) {
   d.scene_count_ = member(d.manifest_, "scenes", mfile).get<int>();
   d.split_ = member(d.manifest_, "split", mfile).get<std::string>();
   for (const auto& [path, entry] : member(d.manifest_, "files", mfile).items()) {
-    const fs::path file = root / path;
+    const fs::path relative = fs::path(path).lexically_normal();
+    if (relative.is_absolute() || relative.empty() || *relative.begin() == "..")
+      throw Error(mfile, "lists a file outside the dataset: " + path);
+    const fs::path file = root / relative;
     if (!fs::exists(file)) throw Error(file.string(), "missing (listed in manifest.json)");
     const auto bytes = fs::file_size(file);
     const auto expected = member(entry, "bytes", mfile).get<std::uint64_t>();
