@@ -28,11 +28,6 @@ struct CompareOptionsCli {
   bool no_raw = false;
 };
 
-// A shipped gripper may be named without a path (a copy of cmd_grasp.cpp's helper, to be shared).
-std::string resolve_gripper(const std::string& name) {
-  if (name.find('/') != std::string::npos || name.ends_with(".json")) return name;
-  return std::string(FGE_GRIPPER_DIR) + "/" + name + ".json";
-}
 
 std::vector<std::string> split_names(const std::string& list) {
   std::vector<std::string> names;
@@ -159,13 +154,8 @@ void add_compare_command(CLI::App& app) {
   cmd->add_flag("--no-raw", o->no_raw, "Skip the per-candidate count and decision map check (grasps only)");
   cmd->add_option("--out", o->out, "Write the full report as JSON to this file");
   cmd->callback([o]() {
-    if (!run_compare(*o, invocation())) {
-      // main() maps every non-zero code to 2 (bad input); "kernels differ" is 1, so leave here,
-      // after the report is written and stdout flushed.
-      std::fflush(stdout);
-      std::cout.flush();
-      std::exit(1);
-    }
+    // "Kernels differ" is exit status 1 (main() passes a callback's CLI::RuntimeError code through).
+    if (!run_compare(*o, invocation())) throw CLI::RuntimeError(1);
   });
 }
 

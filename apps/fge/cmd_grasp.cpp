@@ -29,11 +29,6 @@ struct GraspOptions {
   double depth_scale = NAN, reference_depth = NAN, working_distance = NAN, tau = NAN, sigma = NAN;
 };
 
-// A shipped gripper may be named without a path: `two_finger` -> <source>/grippers/two_finger.json.
-std::string resolve_gripper(const std::string& name) {
-  if (name.find('/') != std::string::npos || name.ends_with(".json")) return name;
-  return std::string(FGE_GRIPPER_DIR) + "/" + name + ".json";
-}
 
 Rect parse_rect(const std::string& text, const std::string& flag) {
   Rect r;

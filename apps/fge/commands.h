@@ -12,7 +12,14 @@ namespace fge::cli {
 void add_grasp_command(CLI::App& app);   // cmd_grasp.cpp: depth map -> ranked grasps + overlay
 void add_render_command(CLI::App& app);  // cmd_render.cpp: one scene -> synthetic sensor frame
 void add_gen_command(CLI::App& app);     // cmd_gen.cpp: a dataset of piled scenes
+void add_demo_command(CLI::App& app);    // cmd_demo.cpp: pile + render + grasp, the main job
 void add_compare_command(CLI::App& app); // cmd_compare.cpp: every kernel against naive, identical and timed
+
+// A shipped gripper may be named without a path: `two_finger` -> <source>/grippers/two_finger.json.
+inline std::string resolve_gripper(const std::string& name) {
+  if (name.find('/') != std::string::npos || name.ends_with(".json")) return name;
+  return std::string(FGE_GRIPPER_DIR) + "/" + name + ".json";
+}
 
 // The command line as typed, recorded in every output so a result says how it was made.
 inline std::string& invocation() {

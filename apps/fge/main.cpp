@@ -24,11 +24,16 @@ int main(int argc, char** argv) {
 #ifdef FGE_HAVE_GEN_COMMAND
   fge::cli::add_gen_command(app);
 #endif
+#ifdef FGE_HAVE_DEMO_COMMAND
+  fge::cli::add_demo_command(app);
+#endif
 #ifdef FGE_HAVE_COMPARE_COMMAND
   fge::cli::add_compare_command(app);
 #endif
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own verdict (e.g. compare-kernels: 1 = kernels differ)
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;

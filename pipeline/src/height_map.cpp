@@ -28,13 +28,16 @@ double percentile(std::vector<float> values, double p) {
 }  // namespace
 
 nlohmann::json to_json(const HeightMapConfig& c) {
-  return {{"reference_depth_mm", c.reference_depth_mm}, {"reference_percentile", c.reference_percentile}};
+  return {{"reference_depth_mm", c.reference_depth_mm},
+          {"reference_percentile", c.reference_percentile},
+          {"reference_band_mm", c.reference_band_mm}};
 }
 
 void from_json(const nlohmann::json& j, HeightMapConfig& c, const std::string& source) {
   try {
     c.reference_depth_mm = j.value("reference_depth_mm", c.reference_depth_mm);
     c.reference_percentile = j.value("reference_percentile", c.reference_percentile);
+    c.reference_band_mm = j.value("reference_band_mm", c.reference_band_mm);
   } catch (const nlohmann::json::exception& e) {
     throw Error(source, std::string("height_map section: ") + e.what());
   }
@@ -53,10 +56,19 @@ HeightMap make_height_map(const Image<float>& depth_mm, const HeightMapConfig& c
     throw Error("--reference-percentile", "must lie in [0, 100]");
   std::vector<float> valid = valid_depths(depth_mm);
   if (valid.empty()) throw Error("depth", "no valid pixel: every depth value is 0, NaN or negative");
+  if (!(config.reference_band_mm >= 0) || !std::isfinite(config.reference_band_mm))
+    throw Error("height_map.reference_band_mm", "must be a non-negative number of mm");
   HeightMap map;
-  map.reference_depth_mm = config.reference_depth_mm > 0
-                               ? config.reference_depth_mm
-                               : percentile(std::move(valid), config.reference_percentile);
+  if (config.reference_depth_mm > 0) {
+    map.reference_depth_mm = config.reference_depth_mm;
+  } else {
+    const double far = percentile(valid, config.reference_percentile);
+    std::vector<float> band;
+    if (config.reference_band_mm > 0)
+      for (float z : valid)
+        if (z <= far && z >= far - config.reference_band_mm) band.push_back(z);
+    map.reference_depth_mm = band.empty() ? far : percentile(std::move(band), 50.0);
+  }
   map.height.reset(depth_mm.width(), depth_mm.height(), 0.0f);
   map.valid.reset(depth_mm.width(), depth_mm.height(), 0);
   const float z_ref = static_cast<float>(map.reference_depth_mm);

@@ -30,7 +30,7 @@ struct GraspabilityConfig {
   bool border_is_collision = true;
   // The fingers stop this far above the reference plane (the bin floor) even when the gripper's
   // d would take them lower: d_eff = clamp(h - floor_clearance_mm, 0, d). Negative = no clamp.
-  double floor_clearance_mm = 1.0;
+  double floor_clearance_mm = 2.0;
   // Peaks within this of the maximum score are ties, resolved by distance to the centroid.
   double tie_tolerance = 1e-6;
   // Vacuum: a pad needs a flat face. Candidates whose plane fit is worse than this RMS (mm), or

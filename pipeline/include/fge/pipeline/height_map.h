@@ -15,6 +15,9 @@ struct HeightMapConfig {
   // as this percentile of the valid depth.
   double reference_depth_mm = 0.0;
   double reference_percentile = 99.0;
+  // The percentile of a noisy floor lies a couple of sigma beyond its mean; the estimate is then
+  // refined to the median of the valid depths within this band short of it (0 = no refinement).
+  double reference_band_mm = 4.0;
 };
 
 nlohmann::json to_json(const HeightMapConfig& c);

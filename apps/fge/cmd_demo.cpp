@@ -1,0 +1,155 @@
+// `fge demo`: the main job on a built-in default. Piles parts into a bin by physics, renders the
+// pile with the structured-light sensor, and runs the grasp pipeline on that depth map for the
+// two-finger and the vacuum gripper.
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "commands.h"
+#include "fge/core/error.h"
+#include "fge/datasets/config.h"
+#include "fge/datasets/generate.h"
+#include "fge/pipeline/overlay.h"
+#include "fge/pipeline/pipeline.h"
+
+namespace fge::cli {
+namespace {
+
+struct DemoOptions {
+  std::string out = "out/demo", config, parts = "nut,washer,l_bracket,bolt,box", grippers = "two_finger,vacuum";
+  std::string kernel = "auto";
+  std::uint64_t seed = 1;
+  int count = 15, scene = 0;
+};
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) items.push_back(item);
+  return items;
+}
+
+// The bin's inside as the camera sees it: the inner rectangle at floor level projected into the
+// image. Pixels outside it (rim, walls, table) still count as obstacles, never as candidates.
+Image<std::uint8_t> bin_workspace(const datasets::BinConfig& bin, const sensor::SensorConfig& sensor) {
+  const Eigen::Isometry3d world_to_camera = sensor.camera_pose.inverse();
+  const CameraIntrinsics& cam = sensor.camera;
+  std::vector<cv::Point> corners;
+  for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+    const Eigen::Vector3d p = world_to_camera * Eigen::Vector3d(sx * bin.inner_length_mm / 2, sy * bin.inner_width_mm / 2, 0);
+    if (p.z() <= 0) throw Error("bin", "the bin's floor is not in front of the camera");
+    corners.emplace_back(static_cast<int>(std::lround(cam.fx * p.x() / p.z() + cam.cx)),
+                         static_cast<int>(std::lround(cam.fy * p.y() / p.z() + cam.cy)));
+  }
+  cv::Mat mask(cam.height, cam.width, CV_8UC1, cv::Scalar(0));
+  cv::fillConvexPoly(mask, corners, cv::Scalar(1));
+  Image<std::uint8_t> out(cam.width, cam.height);
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) out(x, y) = mask.at<std::uint8_t>(y, x);
+  return out;
+}
+
+
+void run_demo(const DemoOptions& o) {
+  namespace fs = std::filesystem;
+  datasets::DatasetConfig config = o.config.empty() ? datasets::DatasetConfig{} : datasets::load_dataset_config(o.config);
+  if (o.config.empty()) {
+    config.seed = o.seed;
+    config.pile.count = o.count;
+    config.pile.parts.clear();
+    for (const std::string& kind : split_list(o.parts)) config.pile.parts.push_back({.kind = kind});
+    if (config.pile.parts.empty()) throw Error("--parts", "no part kind given");
+  }
+  config.validate(o.config.empty() ? "fge demo" : o.config);
+  if (o.scene < 0) throw Error("--scene", "must be 0 or more");
+  std::vector<pipeline::GripperDescription> grippers;
+  std::vector<std::string> gripper_paths;
+  for (const std::string& g : split_list(o.grippers)) {
+    gripper_paths.push_back(resolve_gripper(g));
+    grippers.push_back(pipeline::load_gripper(gripper_paths.back()));
+  }
+  if (grippers.empty()) throw Error("--grippers", "no gripper given");
+  pipeline::PipelineConfig pipeline_config;
+  pipeline_config.graspability.kernel = o.kernel;
+  pipeline::validate(pipeline_config);
+
+  std::cerr << "fge demo: piling " << config.pile.count << " parts (" << o.parts << ") into the bin, seed " << config.seed
+            << " ...\n";
+  const datasets::GeneratedScene scene = datasets::generate_scene(config, o.scene);
+  std::cerr << "fge demo: " << scene.pile.parts.size() << " parts at rest after " << scene.pile.steps
+            << " physics steps; rendered " << scene.frame.camera.width << "x" << scene.frame.camera.height << "\n";
+
+  const fs::path out(o.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out)) throw Error(o.out, "cannot create output directory");
+  sensor::write_frame(scene.frame, (out / "frame").string());
+  const Image<std::uint8_t> workspace = bin_workspace(config.pile.bin, config.sensor);
+  cv::Mat ws(workspace.height(), workspace.width(), CV_8UC1);
+  for (int y = 0; y < workspace.height(); ++y)
+    for (int x = 0; x < workspace.width(); ++x) ws.at<std::uint8_t>(y, x) = workspace(x, y) ? 255 : 0;
+  if (!cv::imwrite((out / "frame" / "workspace.png").string(), ws)) throw Error((out / "frame").string(), "cannot write workspace.png");
+
+  for (std::size_t k = 0; k < grippers.size(); ++k) {
+    const pipeline::PipelineResult r =
+        pipeline::run_pipeline(scene.frame.depth_mm, scene.frame.camera, grippers[k], pipeline_config, {}, workspace);
+    const fs::path dir = out / fs::path(gripper_paths[k]).stem();
+    fs::create_directories(dir, ec);
+    nlohmann::json doc;
+    doc["fge_version"] = FGE_VERSION;
+    doc["command"] = invocation();
+    doc["input"] = {{"depth", (out / "frame" / "depth.png").string()},
+                    {"camera", (out / "frame" / "camera.json").string()},
+                    {"workspace_mask", (out / "frame" / "workspace.png").string()},
+                    {"gripper", gripper_paths[k]},
+                    {"calibration", "identity"}};
+    doc["dataset_config"] = datasets::to_json(config);
+    doc["scene_index"] = o.scene;
+    doc["camera"] = to_json(scene.frame.camera);
+    doc["gripper"] = pipeline::to_json(grippers[k]);
+    doc["pitch_mm"] = r.pitch_mm;
+    doc["config"] = pipeline::to_json(pipeline_config);
+    doc["reference_depth_mm"] = r.height_map.reference_depth_mm;
+    doc["grasps"] = pipeline::grasps_to_json(r.grasps);
+    std::ofstream(dir / "grasps.json") << doc.dump(2) << "\n";
+    pipeline::write_overlay(r, (dir / "overlay.png").string());
+    std::cout << "fge demo: " << grippers[k].name << ": " << r.segmentation.candidates.size() << " candidates, "
+              << r.grasps.size() << " grasps in " << r.times.total_ms << " ms (kernel " << o.kernel << ")";
+    if (!r.grasps.empty())
+      std::cout << "; best at pixel (" << r.grasps[0].x << ", " << r.grasps[0].y << "), theta " << r.grasps[0].theta
+                << " rad, score " << r.grasps[0].score;
+    std::cout << "\n  wrote " << (dir / "grasps.json").string() << " and " << (dir / "overlay.png").string() << "\n";
+  }
+}
+
+}  // namespace
+
+void add_demo_command(CLI::App& app) {
+  auto o = std::make_shared<DemoOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo",
+      "The main job on a built-in default: pile parts into a bin by rigid-body physics (Bullet), render\n"
+      "the pile with the structured-light sensor (Embree; projector shadows, noise, 16-bit quantisation),\n"
+      "and find grasps on that depth map for each gripper. Writes DIR/frame/ (depth.png, camera.json,\n"
+      "workspace.png, instance ids, preview) and DIR/<gripper>/ (grasps.json, overlay.png).");
+  cmd->add_option("--out", o->out, "Output directory")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the pile and the sensor noise")->capture_default_str();
+  cmd->add_option("--count", o->count, "Parts in the pile")->capture_default_str();
+  cmd->add_option("--parts", o->parts, "Part kinds, comma-separated (box, cylinder, nut, washer, tube, l_bracket, bolt)")
+      ->capture_default_str();
+  cmd->add_option("--scene", o->scene, "Scene index under the seed")->capture_default_str();
+  cmd->add_option("--config", o->config, "Dataset configuration JSON (as for fge gen); replaces --seed, --count, --parts");
+  cmd->add_option("--grippers", o->grippers, "Gripper files or shipped names, comma-separated")->capture_default_str();
+  cmd->add_option("--kernel", o->kernel, "Count kernel")->capture_default_str();
+  cmd->callback([o]() { run_demo(*o); });
+}
+
+}  // namespace fge::cli
