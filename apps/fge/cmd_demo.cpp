@@ -10,7 +10,6 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "commands.h"
 #include "fge/core/error.h"
@@ -36,27 +35,6 @@ std::vector<std::string> split_list(const std::string& text) {
     if (!item.empty()) items.push_back(item);
   return items;
 }
-
-// The bin's inside as the camera sees it: the inner rectangle at floor level projected into the
-// image. Pixels outside it (rim, walls, table) still count as obstacles, never as candidates.
-Image<std::uint8_t> bin_workspace(const datasets::BinConfig& bin, const sensor::SensorConfig& sensor) {
-  const Eigen::Isometry3d world_to_camera = sensor.camera_pose.inverse();
-  const CameraIntrinsics& cam = sensor.camera;
-  std::vector<cv::Point> corners;
-  for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-    const Eigen::Vector3d p = world_to_camera * Eigen::Vector3d(sx * bin.inner_length_mm / 2, sy * bin.inner_width_mm / 2, 0);
-    if (p.z() <= 0) throw Error("bin", "the bin's floor is not in front of the camera");
-    corners.emplace_back(static_cast<int>(std::lround(cam.fx * p.x() / p.z() + cam.cx)),
-                         static_cast<int>(std::lround(cam.fy * p.y() / p.z() + cam.cy)));
-  }
-  cv::Mat mask(cam.height, cam.width, CV_8UC1, cv::Scalar(0));
-  cv::fillConvexPoly(mask, corners, cv::Scalar(1));
-  Image<std::uint8_t> out(cam.width, cam.height);
-  for (int y = 0; y < cam.height; ++y)
-    for (int x = 0; x < cam.width; ++x) out(x, y) = mask.at<std::uint8_t>(y, x);
-  return out;
-}
-
 
 void run_demo(const DemoOptions& o) {
   namespace fs = std::filesystem;
@@ -92,7 +70,13 @@ void run_demo(const DemoOptions& o) {
   fs::create_directories(out, ec);
   if (ec || !fs::is_directory(out)) throw Error(o.out, "cannot create output directory");
   sensor::write_frame(scene.frame, (out / "frame").string());
-  const Image<std::uint8_t> workspace = bin_workspace(config.pile.bin, config.sensor);
+  // The bin's inside at floor level is the workspace: the rim, walls and table still count as
+  // obstacles, never as candidates.
+  const Rect inside = datasets::bin_image_region(config.pile.bin, scene.frame.camera, scene.frame.camera_pose).inner_at_floor;
+  if (inside.empty()) throw Error("bin", "the bin's inside is not in the camera's view");
+  Image<std::uint8_t> workspace(scene.frame.camera.width, scene.frame.camera.height, 0);
+  for (int y = inside.y; y < inside.bottom(); ++y)
+    for (int x = inside.x; x < inside.right(); ++x) workspace(x, y) = 1;
   cv::Mat ws(workspace.height(), workspace.width(), CV_8UC1);
   for (int y = 0; y < workspace.height(); ++y)
     for (int x = 0; x < workspace.width(); ++x) ws.at<std::uint8_t>(y, x) = workspace(x, y) ? 255 : 0;
