@@ -40,11 +40,11 @@ void smooth(const Image<std::uint8_t>& binary, const std::vector<float>& w, Imag
       std::fill(dst, dst + W, 0.0f);
       continue;
     }
-    for (int x = 0; x < W; ++x) {
-      float s = 0.0f;
-      const int k0 = std::max(-r, -x), k1 = std::min(r, W - 1 - x);
-      for (int k = k0; k <= k1; ++k) s += w[k + r] * b[x + k];
-      dst[x] = s;
+    std::fill(dst, dst + W, 0.0f);
+    for (int k = -r; k <= r; ++k) {
+      const float wk = w[k + r];
+      const int x0 = std::max(0, -k), x1 = std::min(W, W - k);
+      for (int x = x0; x < x1; ++x) dst[x] += wk * static_cast<float>(b[x + k]);
     }
   }
   for (int y = 0; y < H; ++y) {

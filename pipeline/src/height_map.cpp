@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -19,10 +21,40 @@ std::vector<float> valid_depths(const Image<float>& depth_mm) {
   return v;
 }
 
-double percentile(std::vector<float> values, double p) {
-  const std::size_t k = static_cast<std::size_t>(std::llround(p / 100.0 * (values.size() - 1)));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
+// The k-th smallest of positive finite floats, exactly, by a two-level radix select on their bit
+// patterns (which order like the values): two passes, however many values are equal.
+float kth_smallest(const std::vector<float>& values, std::size_t k) {
+  std::vector<std::uint32_t> count(1 << 16, 0);
+  auto bits = [](float v) {
+    std::uint32_t u;
+    std::memcpy(&u, &v, 4);
+    return u;
+  };
+  for (float v : values) ++count[bits(v) >> 16];
+  std::uint32_t high = 0;
+  for (std::size_t seen = 0;; ++high) {
+    if (seen + count[high] > k) {
+      k -= seen;
+      break;
+    }
+    seen += count[high];
+  }
+  std::fill(count.begin(), count.end(), 0);
+  for (float v : values)
+    if ((bits(v) >> 16) == high) ++count[bits(v) & 0xffff];
+  std::uint32_t low = 0;
+  for (std::size_t seen = 0;; ++low) {
+    if (seen + count[low] > k) break;
+    seen += count[low];
+  }
+  const std::uint32_t u = (high << 16) | low;
+  float v;
+  std::memcpy(&v, &u, 4);
+  return v;
+}
+
+double percentile(const std::vector<float>& values, double p) {
+  return kth_smallest(values, static_cast<std::size_t>(std::llround(p / 100.0 * (values.size() - 1))));
 }
 
 }  // namespace
@@ -46,7 +78,7 @@ void from_json(const nlohmann::json& j, HeightMapConfig& c, const std::string& s
 double median_valid_depth(const Image<float>& depth_mm) {
   std::vector<float> v = valid_depths(depth_mm);
   if (v.empty()) throw Error("depth", "no valid pixel");
-  return percentile(std::move(v), 50.0);
+  return kth_smallest(v, (v.size() - 1) / 2);
 }
 
 HeightMap make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config) {
@@ -59,15 +91,16 @@ HeightMap make_height_map(const Image<float>& depth_mm, const HeightMapConfig& c
   if (!(config.reference_band_mm >= 0) || !std::isfinite(config.reference_band_mm))
     throw Error("height_map.reference_band_mm", "must be a non-negative number of mm");
   HeightMap map;
+  const double far = percentile(valid, config.reference_percentile);
+  map.median_depth_mm = kth_smallest(valid, (valid.size() - 1) / 2);
   if (config.reference_depth_mm > 0) {
     map.reference_depth_mm = config.reference_depth_mm;
   } else {
-    const double far = percentile(valid, config.reference_percentile);
     std::vector<float> band;
     if (config.reference_band_mm > 0)
       for (float z : valid)
         if (z <= far && z >= far - config.reference_band_mm) band.push_back(z);
-    map.reference_depth_mm = band.empty() ? far : percentile(std::move(band), 50.0);
+    map.reference_depth_mm = band.empty() ? far : kth_smallest(band, (band.size() - 1) / 2);
   }
   map.height.reset(depth_mm.width(), depth_mm.height(), 0.0f);
   map.valid.reset(depth_mm.width(), depth_mm.height(), 0);

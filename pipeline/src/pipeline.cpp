@@ -148,7 +148,7 @@ PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics
   r.times.height_map_ms = elapsed_ms(t0);
 
   auto t = std::chrono::steady_clock::now();
-  const double z_nominal = config.working_distance_mm > 0 ? config.working_distance_mm : median_valid_depth(depth_mm);
+  const double z_nominal = config.working_distance_mm > 0 ? config.working_distance_mm : r.height_map.median_depth_mm;
   r.pitch_mm = z_nominal / camera.fx;
   r.gripper = build_gripper_model(gripper, r.pitch_mm, config.graspability.orientations);
   const int mask_side = r.gripper.radius_px() * 2 + 1;

@@ -27,6 +27,7 @@ struct HeightMap {
   Image<float> height;          // mm above the reference plane; meaningless where !valid
   Image<std::uint8_t> valid;    // 1 = measured
   double reference_depth_mm = 0.0;
+  double median_depth_mm = 0.0;  // of the valid pixels: the default working distance for the pitch
   int valid_count = 0;
 };
 
