@@ -23,40 +23,40 @@ std::vector<float> gaussian_weights(double sigma_px) {
   return out;
 }
 
-// Separable correlation with zero padding. The order of additions is fixed by the loops (and
-// vectorisation only runs them side by side across x), so the result is a pure function of
-// the binary input.
-void smooth(const Image<std::uint8_t>& binary, const std::vector<float>& w, Image<float>& rows, Image<float>& out) {
+// Separable correlation with zero padding, computed only over `nonzero` (the bounding box of
+// the set pixels) grown by the radius: everywhere else the result is exactly 0. The order of
+// additions is fixed by the loops (vectorisation only runs them side by side across x), and
+// skipped terms are exact zeros, so the result is a pure function of the binary input.
+// Returns the rectangle where `out` was written; callers read nothing outside it.
+Rect smooth(const Image<std::uint8_t>& binary, Rect nonzero, const std::vector<float>& w, Image<float>& rows,
+            Image<float>& out) {
   const int W = binary.width(), H = binary.height();
   const int r = static_cast<int>(w.size() / 2);
   rows.resize(W, H);
   out.resize(W, H);
-  for (int y = 0; y < H; ++y) {
+  const Rect grown = intersect({nonzero.x - r, nonzero.y - r, nonzero.width + 2 * r, nonzero.height + 2 * r}, {0, 0, W, H});
+  const int gx0 = grown.x, gx1 = grown.right();
+  for (int y = nonzero.y; y < nonzero.bottom(); ++y) {
     const std::uint8_t* b = binary.row(y);
     float* dst = rows.row(y);
-    bool any = false;
-    for (int x = 0; x < W; ++x) any |= b[x] != 0;
-    if (!any) {
-      std::fill(dst, dst + W, 0.0f);
-      continue;
-    }
-    std::fill(dst, dst + W, 0.0f);
+    std::fill(dst + gx0, dst + gx1, 0.0f);
     for (int k = -r; k <= r; ++k) {
       const float wk = w[k + r];
-      const int x0 = std::max(0, -k), x1 = std::min(W, W - k);
+      const int x0 = std::max(gx0, -k), x1 = std::min(gx1, W - k);
       for (int x = x0; x < x1; ++x) dst[x] += wk * static_cast<float>(b[x + k]);
     }
   }
-  for (int y = 0; y < H; ++y) {
+  for (int y = grown.y; y < grown.bottom(); ++y) {
     float* dst = out.row(y);
-    std::fill(dst, dst + W, 0.0f);
-    const int k0 = std::max(-r, -y), k1 = std::min(r, H - 1 - y);
+    std::fill(dst + gx0, dst + gx1, 0.0f);
+    const int k0 = std::max(-r, nonzero.y - y), k1 = std::min(r, nonzero.bottom() - 1 - y);
     for (int k = k0; k <= k1; ++k) {
       const float wk = w[k + r];
       const float* src = rows.row(y + k);
-      for (int x = 0; x < W; ++x) dst[x] += wk * src[x];
+      for (int x = gx0; x < gx1; ++x) dst[x] += wk * src[x];
     }
   }
+  return grown;
 }
 
 }  // namespace
@@ -130,7 +130,16 @@ void threshold_collision(const HeightMap& map, double h_minus_d, bool invalid_is
 
 void gaussian_smooth(const Image<std::uint8_t>& binary, double sigma_px, Image<float>& out) {
   Image<float> rows;
-  smooth(binary, gaussian_weights(sigma_px), rows, out);
+  out.reset(binary.width(), binary.height(), 0.0f);
+  int x0 = binary.width(), y0 = binary.height(), x1 = -1, y1 = -1;
+  for (int y = 0; y < binary.height(); ++y)
+    for (int x = 0; x < binary.width(); ++x)
+      if (binary(x, y)) {
+        x0 = std::min(x0, x), x1 = std::max(x1, x);
+        y0 = std::min(y0, y), y1 = std::max(y1, y);
+      }
+  if (x1 < 0) return;
+  smooth(binary, {x0, y0, x1 - x0 + 1, y1 - y0 + 1}, gaussian_weights(sigma_px), rows, out);
 }
 
 struct GraspabilityEvaluator::Worker {
@@ -213,18 +222,31 @@ CandidateGrasp GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& m
     const std::uint8_t* contact = w.contact[i].data();
     const std::uint8_t* collide = (gripper_.has_collision() && !vacuum) ? w.collide[i].data() : nullptr;
     std::uint8_t* bin = w.graspable_binary.data();
-    bool any = false;
-    for (std::size_t k = 0; k < n; ++k) {
-      bin[k] = (contact[k] && !(collide && collide[k])) ? 1 : 0;
-      any |= bin[k] != 0;
-    }
-    if (!any) continue;
-    smooth(w.graspable_binary, gaussian_weights_, w.rows, w.smoothed);
-    // eq. 13-14: f = G where C == 0 (multi-finger) or where the pad is full (vacuum); the
-    // search is limited to the workspace.
+    int bx0 = roi.width, bx1 = -1, by0 = roi.height, by1 = -1;
     for (int y = 0; y < roi.height; ++y) {
-      const std::uint8_t* ws = seg.workspace.row(roi.y + y) + roi.x;
+      std::uint8_t any = 0;
+      const std::size_t row = static_cast<std::size_t>(y) * roi.width;
       for (int x = 0; x < roi.width; ++x) {
+        const std::size_t k = row + x;
+        bin[k] = (contact[k] && !(collide && collide[k])) ? 1 : 0;
+        any |= bin[k];
+      }
+      if (!any) continue;
+      by0 = std::min(by0, y), by1 = y;
+      int first = 0, last = roi.width - 1;
+      while (!bin[row + first]) ++first;
+      while (!bin[row + last]) --last;
+      bx0 = std::min(bx0, first), bx1 = std::max(bx1, last);
+    }
+    (void)n;
+    if (by1 < 0) continue;
+    const Rect written = smooth(w.graspable_binary, {bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1}, gaussian_weights_,
+                                w.rows, w.smoothed);
+    // eq. 13-14: f = G where C == 0 (multi-finger) or where the pad is full (vacuum); the
+    // search is limited to the workspace. G is exactly 0 outside `written`.
+    for (int y = written.y; y < written.bottom(); ++y) {
+      const std::uint8_t* ws = seg.workspace.row(roi.y + y) + roi.x;
+      for (int x = written.x; x < written.right(); ++x) {
         const std::size_t k = static_cast<std::size_t>(y) * roi.width + x;
         const bool allowed = vacuum ? contact[k] != 0 : !(collide && collide[k]);
         if (!allowed || !ws[x]) continue;
