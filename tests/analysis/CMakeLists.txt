@@ -1,5 +1,6 @@
 file(GLOB fge_analysis_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-fge_add_test_suite(fge_analysis_tests SOURCES ${fge_analysis_test_sources} LIBS fge_analysis)
+# The generated-scene checks need piles and the sensor (test-only dependency on datasets).
+fge_add_test_suite(fge_analysis_tests SOURCES ${fge_analysis_test_sources} LIBS fge_analysis fge_datasets)
 
 # compare_bench.py on two tiny Google Benchmark outputs (python3 standard library only).
 find_package(Python3 COMPONENTS Interpreter)
