@@ -1,5 +1,5 @@
 # The `fge` command line: one file per subcommand. A subcommand whose file exists is built in.
-set(fge_cli_sources fge/main.cpp fge/cmd_grasp.cpp)
+set(fge_cli_sources fge/main.cpp fge/depth_input.cpp fge/cmd_grasp.cpp)
 set(fge_cli_libs fge_pipeline CLI11::CLI11)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fge/cmd_render.cpp AND TARGET fge_raycast_sensor)
   list(APPEND fge_cli_sources fge/cmd_render.cpp)

@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "depth_input.h"
 #include "fge/analysis/compare_kernels.h"
 #include "fge/core/error.h"
 #include "fge/kernels/registry.h"
 #include "fge/pipeline/pipeline.h"
-#include "fge/pipeline/synthetic_scene.h"
 
 namespace fge::cli {
 namespace {
@@ -66,21 +66,10 @@ bool run_compare(const CompareOptionsCli& o, const std::string& command_line) {
 
   const std::string gripper_path = resolve_gripper(o.gripper);
   const GripperDescription gripper = load_gripper(gripper_path);
-  CameraIntrinsics camera;
-  Image<float> depth;
-  std::string depth_source;
-  if (o.depth.empty()) {
-    if (!o.camera.empty()) throw Error("--camera", "given without --depth");
-    const SyntheticScene scene = builtin_scene();
-    camera = scene.camera;
-    depth = render_depth(scene);
-    depth_source = "builtin";
-  } else {
-    if (o.camera.empty()) throw Error("--camera", "required with --depth (BOP camera.json or a 3x3 matrix file)");
-    camera = load_camera(o.camera);
-    depth = load_depth(o.depth, camera, config.depth);
-    depth_source = o.depth;
-  }
+  DepthInput input = read_depth_input(o.depth, o.camera, config.depth);
+  const CameraIntrinsics camera = input.camera;
+  const Image<float> depth = std::move(input.depth_mm);
+  const std::string depth_source = input.source;
   analysis::CompareOptions options;
   options.repetitions = o.repetitions;
   options.check_raw_outputs = !o.no_raw;

@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "depth_input.h"
 #include "fge/core/error.h"
 #include "fge/kernels/registry.h"
 #include "fge/pipeline/overlay.h"
 #include "fge/pipeline/pipeline.h"
-#include "fge/pipeline/synthetic_scene.h"
 
 namespace fge::cli {
 namespace {
@@ -105,21 +105,10 @@ void run_grasp(const GraspOptions& o, const std::string& command_line) {
   const GripperDescription gripper = load_gripper(gripper_path);
   const HandEyeCalibration calibration = o.calibration.empty() ? HandEyeCalibration{} : load_calibration(o.calibration);
 
-  CameraIntrinsics camera;
-  Image<float> depth;
-  std::string depth_source;
-  if (o.depth.empty()) {
-    if (!o.camera.empty()) throw Error("--camera", "given without --depth");
-    const SyntheticScene scene = builtin_scene();
-    camera = scene.camera;
-    depth = render_depth(scene);
-    depth_source = "builtin";
-  } else {
-    if (o.camera.empty()) throw Error("--camera", "required with --depth (BOP camera.json or a 3x3 matrix file)");
-    camera = load_camera(o.camera);
-    depth = load_depth(o.depth, camera, config.depth);
-    depth_source = o.depth;
-  }
+  DepthInput input = read_depth_input(o.depth, o.camera, config.depth);
+  const CameraIntrinsics camera = input.camera;
+  const Image<float> depth = std::move(input.depth_mm);
+  const std::string depth_source = input.source;
   Image<std::uint8_t> workspace_mask;
   if (!config.segmentation.workspace_mask_path.empty()) {
     if (!config.segmentation.workspace.empty()) throw Error("--workspace-mask", "give either --workspace or --workspace-mask");
@@ -135,8 +124,7 @@ void run_grasp(const GraspOptions& o, const std::string& command_line) {
   if (depth_source == "builtin") {
     // Keep the scene's input beside its result, so the run can be repeated from files.
     save_depth_png16(depth, camera.depth_scale, (out / "depth.png").string());
-    CameraIntrinsics saved = camera;
-    save_camera(saved, (out / "camera.json").string());
+    save_camera(camera, (out / "camera.json").string());
   }
   nlohmann::json doc;
   doc["fge_version"] = FGE_VERSION;
