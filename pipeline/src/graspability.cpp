@@ -143,12 +143,19 @@ void gaussian_smooth(const Image<std::uint8_t>& binary, double sigma_px, Image<f
 }
 
 struct GraspabilityEvaluator::Worker {
+  struct Peak {
+    int x, y, i;
+    double f;
+  };
   std::unique_ptr<kernels::PreparedKernel> contact_kernel;
   std::unique_ptr<kernels::PreparedKernel> collision_kernel;
   Image<std::uint8_t> contact_image, collision_image;  // full-size, filled per candidate window
   std::vector<Image<std::uint8_t>> contact, collide;   // decisions per orientation
   Image<std::uint8_t> graspable_binary;
-  Image<float> rows, smoothed;
+  Image<float> rows, smoothed;          // roi-sized, written only where needed
+  std::vector<Peak> peaks;              // reused across candidates
+  std::vector<int> span_x0, span_x1;    // per roi row: where f can be read
+  std::vector<std::uint8_t> need_row;   // per roi row: the horizontal pass is read there
 };
 
 GraspabilityEvaluator::GraspabilityEvaluator(const GripperModel& gripper, Size image_size,
@@ -212,47 +219,121 @@ CandidateGrasp GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& m
 
   if (config_.keep_maps) result.graspable.reset(roi.width, roi.height, 0);
   w.graspable_binary.resize(roi.width, roi.height);
+  w.smoothed.resize(roi.width, roi.height);
+  w.rows.resize(roi.width, roi.height);
   double best = 0.0;
-  struct Peak { int x, y, i; double f; };
-  std::vector<Peak> peaks;
+  using Peak = Worker::Peak;
+  std::vector<Peak>& peaks = w.peaks;
+  peaks.clear();
   const double tol = config_.tie_tolerance;
+  const std::vector<float>& wt = gaussian_weights_;
+  const int gr = static_cast<int>(wt.size() / 2);
+  const bool use_collide = gripper_.has_collision() && !vacuum;
+  w.span_x0.resize(roi.height);
+  w.span_x1.resize(roi.height);
+  w.need_row.resize(roi.height);
   for (int i = 0; i < gripper_.orientations(); ++i) {
     // eq. 12: G_i = g * (T_i >= t AND NOT C_i >= 1) (multi-finger), g * (T_i >= S_t) (vacuum).
-    const std::size_t n = static_cast<std::size_t>(roi.width) * roi.height;
     const std::uint8_t* contact = w.contact[i].data();
-    const std::uint8_t* collide = (gripper_.has_collision() && !vacuum) ? w.collide[i].data() : nullptr;
+    const std::uint8_t* collide = use_collide ? w.collide[i].data() : nullptr;
     std::uint8_t* bin = w.graspable_binary.data();
     int bx0 = roi.width, bx1 = -1, by0 = roi.height, by1 = -1;
     for (int y = 0; y < roi.height; ++y) {
       std::uint8_t any = 0;
       const std::size_t row = static_cast<std::size_t>(y) * roi.width;
-      for (int x = 0; x < roi.width; ++x) {
-        const std::size_t k = row + x;
-        bin[k] = (contact[k] && !(collide && collide[k])) ? 1 : 0;
-        any |= bin[k];
+      std::uint8_t* b = bin + row;
+      const std::uint8_t* ct = contact + row;
+      if (collide) {
+        const std::uint8_t* cl = collide + row;
+        for (int x = 0; x < roi.width; ++x) any |= b[x] = ct[x] & (cl[x] ^ 1);
+      } else {
+        for (int x = 0; x < roi.width; ++x) any |= b[x] = ct[x];
       }
       if (!any) continue;
       by0 = std::min(by0, y), by1 = y;
       int first = 0, last = roi.width - 1;
-      while (!bin[row + first]) ++first;
-      while (!bin[row + last]) --last;
+      while (!b[first]) ++first;
+      while (!b[last]) --last;
       bx0 = std::min(bx0, first), bx1 = std::max(bx1, last);
     }
-    (void)n;
     if (by1 < 0) continue;
-    const Rect written = smooth(w.graspable_binary, {bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1}, gaussian_weights_,
-                                w.rows, w.smoothed);
-    // eq. 13-14: f = G where C == 0 (multi-finger) or where the pad is full (vacuum); the
-    // search is limited to the workspace. G is exactly 0 outside `written`.
+    // G is exactly 0 outside the nonzero box grown by the Gaussian's radius (`written`).
+    const Rect nonzero{bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1};
+    const Rect written = intersect({bx0 - gr, by0 - gr, nonzero.width + 2 * gr, nonzero.height + 2 * gr},
+                                   {0, 0, roi.width, roi.height});
+    // eq. 13-14 read G only where f may be non-zero: where the gripper is allowed (C == 0, or the
+    // pad full) inside the workspace. Per row of `written`, the span of such pixels; G is computed
+    // on those spans only, each value by the same sums in the same order as a full smoothing.
+    int cx0 = written.right(), cx1 = written.x - 1;
+    bool any_row = false;
+    std::fill(w.need_row.begin(), w.need_row.end(), 0);
     for (int y = written.y; y < written.bottom(); ++y) {
       const std::uint8_t* ws = seg.workspace.row(roi.y + y) + roi.x;
-      for (int x = written.x; x < written.right(); ++x) {
-        const std::size_t k = static_cast<std::size_t>(y) * roi.width + x;
-        const bool allowed = vacuum ? contact[k] != 0 : !(collide && collide[k]);
-        if (!allowed || !ws[x]) continue;
-        const double f = w.smoothed.data()[k];
+      const std::size_t row = static_cast<std::size_t>(y) * roi.width;
+      const std::uint8_t* al = vacuum ? contact + row : (collide ? collide + row : nullptr);
+      int a = written.x, e = written.right() - 1;
+      if (vacuum) {
+        while (a <= e && !(al[a] && ws[a])) ++a;
+        while (e >= a && !(al[e] && ws[e])) --e;
+      } else if (al) {
+        while (a <= e && (al[a] || !ws[a])) ++a;
+        while (e >= a && (al[e] || !ws[e])) --e;
+      } else {
+        while (a <= e && !ws[a]) ++a;
+        while (e >= a && !ws[e]) --e;
+      }
+      w.span_x0[y] = a;
+      w.span_x1[y] = e + 1;
+      if (a > e) continue;
+      any_row = true;
+      cx0 = std::min(cx0, a), cx1 = std::max(cx1, e + 1);
+      // The horizontal pass is needed on the nonzero rows this output row reads.
+      for (int k = std::max(nonzero.y, y - gr); k <= std::min(nonzero.bottom() - 1, y + gr); ++k) w.need_row[k] = 1;
+    }
+    if (!any_row) continue;
+    // Horizontal pass (zero padding: terms outside the image are exact zeros and skipped).
+    for (int y = nonzero.y; y < nonzero.bottom(); ++y) {
+      if (!w.need_row[y]) continue;
+      const std::uint8_t* b = bin + static_cast<std::size_t>(y) * roi.width;
+      float* dst = w.rows.row(y);
+      std::fill(dst + cx0, dst + cx1, 0.0f);
+      for (int k = -gr; k <= gr; ++k) {
+        const float wk = wt[k + gr];
+        const int x0 = std::max(cx0, -k), x1 = std::min(cx1, roi.width - k);
+        for (int x = x0; x < x1; ++x) dst[x] += wk * static_cast<float>(b[x + k]);
+      }
+    }
+    for (int y = written.y; y < written.bottom(); ++y) {
+      const int a = w.span_x0[y], e = w.span_x1[y];
+      if (a >= e) continue;
+      // Vertical pass on this row's span.
+      float* s = w.smoothed.row(y);
+      std::fill(s + a, s + e, 0.0f);
+      const int k0 = std::max(-gr, nonzero.y - y), k1 = std::min(gr, nonzero.bottom() - 1 - y);
+      for (int k = k0; k <= k1; ++k) {
+        const float wk = wt[k + gr];
+        const float* src = w.rows.row(y + k);
+        for (int x = a; x < e; ++x) s[x] += wk * src[x];
+      }
+      // eq. 13-14: f = G where C == 0 (multi-finger) or where the pad is full (vacuum), in the
+      // workspace. A row whose largest f lies below best - tol can add no peak.
+      const std::uint8_t* ws = seg.workspace.row(roi.y + y) + roi.x;
+      const std::size_t row = static_cast<std::size_t>(y) * roi.width;
+      const std::uint8_t* ct = contact + row;
+      const std::uint8_t* cl = collide ? collide + row : nullptr;
+      auto allowed = [&](int x) { return (vacuum ? ct[x] != 0 : !(cl && cl[x])) && ws[x]; };
+      float row_max = 0.0f;
+      for (int x = a; x < e; ++x) row_max = std::max(row_max, allowed(x) ? s[x] : 0.0f);
+      if (row_max <= 0.0f) continue;
+      if (config_.keep_maps) {
+        std::uint8_t* gm = result.graspable.data() + row;
+        for (int x = a; x < e; ++x) gm[x] |= (allowed(x) && s[x] > 0.0f) ? 1 : 0;
+      }
+      if (static_cast<double>(row_max) < best - tol) continue;
+      for (int x = a; x < e; ++x) {
+        if (!allowed(x)) continue;
+        const double f = s[x];
         if (f <= 0.0) continue;
-        if (config_.keep_maps) result.graspable.data()[k] = 1;
         if (f < best - tol) continue;
         if (f > best) best = f;
         peaks.push_back({x, y, i, f});
