@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
+#include <span>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -21,10 +23,26 @@ std::vector<float> valid_depths(const Image<float>& depth_mm) {
   return v;
 }
 
+// Compacts the positive finite depths into `out` (sized to the image once), returns how many.
+std::size_t collect_valid(const Image<float>& depth_mm, std::vector<float>& out) {
+  const std::size_t n = depth_mm.pixels().size();
+  if (out.size() < n) out.resize(n);
+  const float* d = depth_mm.data();
+  float* o = out.data();
+  std::size_t m = 0;
+  // Branch-free: write every value, advance only past valid ones (NaN fails both tests).
+  for (std::size_t k = 0; k < n; ++k) {
+    const float z = d[k];
+    o[m] = z;
+    m += (z > 0.0f) & (z < std::numeric_limits<float>::infinity());
+  }
+  return m;
+}
+
 // The k-th smallest of positive finite floats, exactly, by a two-level radix select on their bit
 // patterns (which order like the values): two passes, however many values are equal.
-float kth_smallest(const std::vector<float>& values, std::size_t k) {
-  std::vector<std::uint32_t> count(1 << 16, 0);
+float kth_smallest(std::span<const float> values, std::size_t k, std::vector<std::uint32_t>& count) {
+  count.assign(1 << 16, 0);
   auto bits = [](float v) {
     std::uint32_t u;
     std::memcpy(&u, &v, 4);
@@ -53,8 +71,13 @@ float kth_smallest(const std::vector<float>& values, std::size_t k) {
   return v;
 }
 
-double percentile(const std::vector<float>& values, double p) {
-  return kth_smallest(values, static_cast<std::size_t>(std::llround(p / 100.0 * (values.size() - 1))));
+float kth_smallest(const std::vector<float>& values, std::size_t k) {
+  std::vector<std::uint32_t> count;
+  return kth_smallest(std::span<const float>(values), k, count);
+}
+
+double percentile(std::span<const float> values, double p, std::vector<std::uint32_t>& count) {
+  return kth_smallest(values, static_cast<std::size_t>(std::llround(p / 100.0 * (values.size() - 1))), count);
 }
 
 }  // namespace
@@ -82,38 +105,53 @@ double median_valid_depth(const Image<float>& depth_mm) {
 }
 
 HeightMap make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config) {
+  HeightMap map;
+  HeightMapScratch scratch;
+  make_height_map(depth_mm, config, map, scratch);
+  return map;
+}
+
+void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config, HeightMap& map,
+                     HeightMapScratch& scratch) {
   if (!std::isfinite(config.reference_depth_mm) || config.reference_depth_mm < 0)
     throw Error("--reference-depth", "must be a positive depth in mm (or 0 to estimate it)");
   if (!(config.reference_percentile >= 0 && config.reference_percentile <= 100))
     throw Error("--reference-percentile", "must lie in [0, 100]");
-  std::vector<float> valid = valid_depths(depth_mm);
+  const std::size_t count = collect_valid(depth_mm, scratch.valid_depths);
+  const std::span<const float> valid(scratch.valid_depths.data(), count);
   if (valid.empty()) throw Error("depth", "no valid pixel: every depth value is 0, NaN or negative");
   if (!(config.reference_band_mm >= 0) || !std::isfinite(config.reference_band_mm))
     throw Error("height_map.reference_band_mm", "must be a non-negative number of mm");
-  HeightMap map;
-  const double far = percentile(valid, config.reference_percentile);
-  map.median_depth_mm = kth_smallest(valid, (valid.size() - 1) / 2);
+  std::vector<std::uint32_t>& hist = scratch.histogram;
+  const double far = percentile(valid, config.reference_percentile, hist);
+  map.median_depth_mm = kth_smallest(valid, (valid.size() - 1) / 2, hist);
   if (config.reference_depth_mm > 0) {
     map.reference_depth_mm = config.reference_depth_mm;
   } else {
-    std::vector<float> band;
+    std::vector<float>& band = scratch.band;
+    band.clear();
     if (config.reference_band_mm > 0)
       for (float z : valid)
         if (z <= far && z >= far - config.reference_band_mm) band.push_back(z);
-    map.reference_depth_mm = band.empty() ? far : kth_smallest(band, (band.size() - 1) / 2);
+    map.reference_depth_mm = band.empty() ? far : kth_smallest(std::span<const float>(band), (band.size() - 1) / 2, hist);
   }
-  map.height.reset(depth_mm.width(), depth_mm.height(), 0.0f);
-  map.valid.reset(depth_mm.width(), depth_mm.height(), 0);
+  map.height.resize(depth_mm.width(), depth_mm.height());
+  map.valid.resize(depth_mm.width(), depth_mm.height());
   const float z_ref = static_cast<float>(map.reference_depth_mm);
-  for (std::size_t k = 0; k < depth_mm.pixels().size(); ++k) {
-    const float z = depth_mm.pixels()[k];
-    if (std::isfinite(z) && z > 0.0f) {
-      map.height.pixels()[k] = z_ref - z;
-      map.valid.pixels()[k] = 1;
-      ++map.valid_count;
-    }
+  const std::size_t n = depth_mm.pixels().size();
+  const float* d = depth_mm.data();
+  float* height = map.height.data();
+  std::uint8_t* ok = map.valid.data();
+  int valid_count = 0;
+  // Every pixel written: heights of invalid pixels are 0, as a freshly reset map has them.
+  for (std::size_t k = 0; k < n; ++k) {
+    const float z = d[k];
+    const bool v = (z > 0.0f) & (z < std::numeric_limits<float>::infinity());
+    height[k] = v ? z_ref - z : 0.0f;
+    ok[k] = v ? 1 : 0;
+    valid_count += v;
   }
-  return map;
+  map.valid_count = valid_count;
 }
 
 }  // namespace fge::pipeline

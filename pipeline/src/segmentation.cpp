@@ -10,16 +10,7 @@
 #include "fge/core/error.h"
 
 namespace fge::pipeline {
-namespace {
-
-struct RegionStats {
-  int area = 0;
-  double sum_h = 0, min_h = 1e300;
-  double sum_x = 0, sum_y = 0;
-  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
-};
-
-}  // namespace
+using RegionStats = SegmentationScratch::Region;
 
 void validate(const SegmentationConfig& c) {
   if (!(c.edge_threshold_mm > 0) || !std::isfinite(c.edge_threshold_mm))
@@ -70,9 +61,18 @@ void from_json(const nlohmann::json& j, SegmentationConfig& c, const std::string
 
 Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
                      const Image<std::uint8_t>& workspace_mask, double pitch_mm) {
+  Segmentation seg;
+  SegmentationScratch scratch;
+  segment(map, config, workspace_mask, pitch_mm, seg, scratch);
+  return seg;
+}
+
+void segment(const HeightMap& map, const SegmentationConfig& config, const Image<std::uint8_t>& workspace_mask,
+             double pitch_mm, Segmentation& seg, SegmentationScratch& scratch) {
   validate(config);
   const int W = map.height.width(), H = map.height.height();
-  Segmentation seg;
+  seg.candidates.clear();
+  seg.region_count = 0;
   // Workspace: a mask, else a rectangle, else everything.
   if (!workspace_mask.empty()) {
     if (workspace_mask.width() != W || workspace_mask.height() != H)
@@ -98,33 +98,48 @@ Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
   // "Smooth" links between neighbours are computed once per row pair; a pixel is inner when it
   // is valid, in the workspace and all its in-image links are smooth.
   const float tau = static_cast<float>(config.edge_threshold_mm);
-  auto smooth_link = [&](int x0, int y0, int x1, int y1) {
-    return map.valid(x0, y0) && map.valid(x1, y1) && std::fabs(map.height(x0, y0) - map.height(x1, y1)) <= tau;
-  };
-  std::vector<std::uint8_t> down_prev(W, 1), down(W, 1), right(W, 1);
-  struct Run {
-    int y, x0, x1;  // columns [x0, x1]
-    int parent;
-  };
-  std::vector<Run> runs;
-  std::vector<int> row_start(H + 1, 0);
+  // Links are written branch-free over whole rows (each term is 0/1, so & is a logical and).
+  auto& down_prev = scratch.down_prev;
+  auto& down = scratch.down;
+  auto& right = scratch.right;
+  auto& inner = scratch.inner;
+  down_prev.assign(W, 1);
+  down.resize(W);
+  right.resize(W);
+  inner.resize(W);
+  using Run = SegmentationScratch::Run;
+  std::vector<Run>& runs = scratch.runs;
+  runs.clear();
+  std::vector<int>& row_start = scratch.row_start;
+  row_start.assign(H + 1, 0);
   for (int y = 0; y < H; ++y) {
-    for (int x = 0; x + 1 < W; ++x) right[x] = smooth_link(x, y, x + 1, y);
-    right[W - 1] = 1;
-    for (int x = 0; x < W; ++x) down[x] = y + 1 < H ? smooth_link(x, y, x, y + 1) : 1;
+    const float* h = map.height.row(y);
+    const std::uint8_t* v = map.valid.row(y);
+    const std::uint8_t* ws = seg.workspace.row(y);
+    std::uint8_t* rt = right.data();
+    for (int x = 0; x + 1 < W; ++x) rt[x] = (v[x] != 0) & (v[x + 1] != 0) & (std::fabs(h[x] - h[x + 1]) <= tau ? 1 : 0);
+    rt[W - 1] = 1;
+    std::uint8_t* dn = down.data();
+    if (y + 1 < H) {
+      const float* h1 = map.height.row(y + 1);
+      const std::uint8_t* v1 = map.valid.row(y + 1);
+      for (int x = 0; x < W; ++x) dn[x] = (v[x] != 0) & (v1[x] != 0) & (std::fabs(h[x] - h1[x]) <= tau ? 1 : 0);
+    } else {
+      std::fill(dn, dn + W, 1);
+    }
+    const std::uint8_t* dp = down_prev.data();
+    std::uint8_t* in = inner.data();
+    in[0] = (v[0] != 0) & (ws[0] ? 1 : 0) & rt[0] & dn[0] & dp[0];
+    for (int x = 1; x < W; ++x) in[x] = (v[x] != 0) & (ws[x] ? 1 : 0) & rt[x] & rt[x - 1] & dn[x] & dp[x];
     row_start[y] = static_cast<int>(runs.size());
     int x = 0;
     while (x < W) {
-      auto inner = [&](int px) {
-        return map.valid(px, y) && seg.workspace(px, y) && right[px] && (px == 0 || right[px - 1]) && down[px] &&
-               down_prev[px];
-      };
-      if (!inner(x)) {
+      if (!in[x]) {
         ++x;
         continue;
       }
       const int x0 = x;
-      while (x < W && inner(x)) ++x;
+      while (x < W && in[x]) ++x;
       runs.push_back({y, x0, x - 1, static_cast<int>(runs.size())});
     }
     std::swap(down_prev, down);
@@ -148,9 +163,12 @@ Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
     }
   }
   seg.labels.reset(W, H, 0);
-  std::vector<int> run_label(runs.size());
-  std::vector<int> root_label(runs.size(), 0);
-  std::vector<RegionStats> stats(1);
+  std::vector<int>& run_label = scratch.run_label;
+  run_label.resize(runs.size());
+  std::vector<int>& root_label = scratch.root_label;
+  root_label.assign(runs.size(), 0);
+  std::vector<RegionStats>& stats = scratch.regions;
+  stats.assign(1, RegionStats{});
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const int root = find(static_cast<int>(r));
     if (!root_label[root]) {
@@ -179,7 +197,8 @@ Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
   seg.region_count = static_cast<int>(stats.size()) - 1;
 
   // Keep regions large enough and above the floor, highest mean first (ties: lower label).
-  std::vector<int> order;
+  std::vector<int>& order = scratch.order;
+  order.clear();
   for (int l = 1; l < static_cast<int>(stats.size()); ++l)
     if (stats[l].area >= config.min_area_px && stats[l].sum_h / stats[l].area >= config.min_height_mm)
       order.push_back(l);
@@ -202,8 +221,8 @@ Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
     Eigen::Matrix<double, 6, 6> A6 = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> b6 = Eigen::Matrix<double, 6, 1>::Zero();
     double sum_h2 = 0;
-    std::vector<float> heights;
-    if (config.surface_percentile > 0) heights.reserve(s.area);
+    std::vector<float>& heights = scratch.heights;
+    heights.clear();
     for (std::size_t r = 0; r < runs.size(); ++r) {
       if (run_label[r] != label) continue;
       const Run& run = runs[r];
@@ -249,7 +268,6 @@ Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
     }
     seg.candidates.push_back(c);
   }
-  return seg;
 }
 
 }  // namespace fge::pipeline

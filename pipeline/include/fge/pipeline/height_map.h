@@ -3,6 +3,7 @@
 // sensor, in mm, with an explicit valid mask (invalid pixels are never silently 0 height).
 
 #include <cstdint>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -33,6 +34,17 @@ struct HeightMap {
 
 // Throws fge::Error when no pixel is valid or the configuration is nonsense.
 HeightMap make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config);
+
+// Scratch buffers of make_height_map, kept between frames so that a steady state allocates nothing.
+struct HeightMapScratch {
+  std::vector<float> valid_depths, band;
+  std::vector<std::uint32_t> histogram;
+};
+
+// The same map as make_height_map(depth_mm, config), written into `map`, whose buffers (and
+// `scratch`) are reused when the size is unchanged.
+void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config, HeightMap& map,
+                     HeightMapScratch& scratch);
 
 // The median valid depth (the default nominal working distance for the pixel pitch).
 double median_valid_depth(const Image<float>& depth_mm);

@@ -72,4 +72,28 @@ struct Segmentation {
 Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
                      const Image<std::uint8_t>& workspace_mask, double pitch_mm);
 
+// Scratch buffers of segment(), kept between frames so that a steady state allocates nothing.
+struct SegmentationScratch {
+  struct Run {
+    int y, x0, x1;  // columns [x0, x1]
+    int parent;
+  };
+  std::vector<Run> runs;
+  std::vector<int> row_start, run_label, root_label, order;
+  std::vector<std::uint8_t> down_prev, down, right, inner;
+  std::vector<float> heights;
+  struct Region {
+    int area = 0;
+    double sum_h = 0, min_h = 1e300;
+    double sum_x = 0, sum_y = 0;
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  };
+  std::vector<Region> regions;
+};
+
+// The same segmentation as segment(map, config, workspace_mask, pitch_mm), written into `out`,
+// whose buffers (and `scratch`) are reused when the size is unchanged.
+void segment(const HeightMap& map, const SegmentationConfig& config, const Image<std::uint8_t>& workspace_mask,
+             double pitch_mm, Segmentation& out, SegmentationScratch& scratch);
+
 }  // namespace fge::pipeline
