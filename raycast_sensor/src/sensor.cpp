@@ -24,7 +24,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr int kPacket = 16;       // rays per rtcIntersect16 / rtcOccluded16 packet: a 4x4 pixel block
 constexpr int kBlock = 4;         // block side in pixels
-constexpr int kTile = 16;         // tile side in pixels (the unit of work handed to a thread)
 constexpr float kShadowOffsetMm = 0.01f;  // lifts shadow-ray origins off the surface they start on
 
 // Random streams: one key per purpose, then one counter stream per pixel.
@@ -90,6 +89,16 @@ struct Setup {
   std::uint64_t decoding_key = 0, dropout_key = 0, intensity_key = 0;
   int gray_bits = 1;
   double phase_attenuation = 1;  // fringe contrast left after projector blur
+  // Camera-frame ray directions (x, y, 1) are separable: per-sample column and row tables, float
+  // for the rays and double for triangulation ([sample * width + x], [sample * height + y]).
+  std::vector<float> ray_dx = {}, ray_dy = {};
+  std::vector<double> dir_x = {}, dir_y = {};
+  // r0 . d and r2 . d of the camera direction d = (dx, dy, 1) are affine in dx and dy.
+  double inv_fxp = 0;
+  // The default path (noise model, one sample per pixel): a per-row loop instead of the general code.
+  bool fast_path = false;
+  double sigma_px = 0;       // decoding sigma at normal incidence (0 = noise off)
+  double depth16_scale = 0;  // > 0 when quantising to 16 bit
 
   // Depth along the camera axis of the camera ray with direction d (camera-frame z = 1) that meets
   // the plane of projector column u; NaN when the geometry is degenerate.
@@ -110,9 +119,9 @@ struct Sample {
   bool hit = false, backface = false, lit = false;
 };
 
-// A standard normal deviate from one counter draw, by inverting the normal CDF (Acklam's rational
+// A standard normal deviate from 64 random bits, by inverting the normal CDF (Acklam's rational
 // approximation, relative error < 1.2e-9): several times cheaper than Box-Muller's log/sqrt/cos.
-inline double standard_normal(CounterRng& rng) {
+inline double standard_normal(std::uint64_t bits) {
   static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
                                  1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
   static constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
@@ -121,7 +130,7 @@ inline double standard_normal(CounterRng& rng) {
                                  -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
   static constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
                                  3.754408661907416e+00};
-  const double p = (static_cast<double>(rng.next_u64() >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
+  const double p = (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
   constexpr double low = 0.02425;
   if (p < low || p > 1.0 - low) {
     const double q = std::sqrt(-2.0 * std::log(p < low ? p : 1.0 - p));
@@ -133,6 +142,7 @@ inline double standard_normal(CounterRng& rng) {
   return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
 }
+inline double standard_normal(CounterRng& rng) { return standard_normal(rng.next_u64()); }
 
 // Gray-code bit k (0 = least significant) of stripe n.
 inline int gray_bit(int n, int k) { return ((n ^ (n >> 1)) >> k) & 1; }
@@ -152,57 +162,91 @@ inline double gray_pattern(double u, int k, int projector_width, double blur) {
   return bit ? smooth : 1.0 - smooth;
 }
 
-class BlockRenderer {
+// splitmix-style key for one (pixel, sample) of a purpose: 2 mixes instead of derive_key + a counter's 4.
+inline std::uint64_t sample_bits(std::uint64_t key, std::uint64_t pixel, int sample_count, int sample) {
+  return CounterRng(key, pixel * static_cast<std::uint64_t>(sample_count) + static_cast<std::uint64_t>(sample)).next_u64();
+}
+
+// x rounded to the nearest integer (ties to even, as std::nearbyint in the default mode), for
+// 0 <= x < 2^52: exact, and a plain add/subtract the compiler can vectorise (SSE2 has no round).
+inline double round_nonnegative(double x) {
+  constexpr double kShift = 0x1.0p52;
+  return (x + kShift) - kShift;
+}
+
+// Renders horizontal strips of kBlock rows, the unit of work handed to a thread: camera packets of
+// 4x4 pixels along the strip, then the per-pixel model row by row over the whole strip.
+class StripRenderer {
  public:
-  BlockRenderer(const Setup& setup, const std::vector<MeshData>& meshes, const std::vector<InstanceData>& instances,
+  StripRenderer(const Setup& setup, const std::vector<MeshData>& meshes, const std::vector<InstanceData>& instances,
                 RTCScene scene, Frame& frame)
-      : s_(setup), meshes_(meshes), instances_(instances), scene_(scene), frame_(frame),
-        samples_(static_cast<std::size_t>(setup.sample_count) * kPacket) {
+      : s_(setup), scene_(scene), frame_(frame),
+        strip_pixels_(static_cast<std::size_t>(kBlock) * setup.width),
+        samples_(static_cast<std::size_t>(setup.sample_count) * strip_pixels_) {
     rtcInitIntersectContext(&context_);
     context_.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring pixels: coherent packets
     // Debian's Embree 3.13.5 hangs in rtcOccluded16 with the COHERENT flag on an instanced scene
     // (reproduced here): shadow packets use the default (incoherent) context.
     rtcInitIntersectContext(&shadow_context_);
+    // One flat record per instance: no mesh indirection per hit.
+    hit_instances_.reserve(instances.size());
+    for (const InstanceData& instance : instances)
+      hit_instances_.push_back({instance.rotation, meshes[instance.mesh].face_normals.data(), instance.id});
   }
 
-  void render_block(int x0, int y0, long& hits, long& backfaces, int& backface_instance) {
-    for (int sample = 0; sample < s_.sample_count; ++sample) trace(x0, y0, sample);
-    for (int lane = 0; lane < kPacket; ++lane) {
-      const int x = x0 + lane % kBlock, y = y0 + lane / kBlock;
-      if (x >= s_.width || y >= s_.height) continue;
-      const Sample& centre = samples_[lane];
-      if (centre.hit) {
-        ++hits;
-        if (centre.backface) {
-          ++backfaces;
-          backface_instance = centre.id;
+  void render_strip(int y0, long& hits, long& backfaces, int& backface_instance) {
+    const int rows = std::min(kBlock, s_.height - y0);
+    for (int x0 = 0; x0 < s_.width; x0 += kBlock)
+      for (int sample = 0; sample < s_.sample_count; ++sample) trace(x0, y0, sample);
+    for (int row = 0; row < rows; ++row) {
+      const int y = y0 + row;
+      const Sample* centre = &samples_[static_cast<std::size_t>(row) * s_.width];
+      for (int x = 0; x < s_.width; ++x)
+        if (centre[x].hit) {
+          ++hits;
+          if (centre[x].backface) {
+            ++backfaces;
+            backface_instance = centre[x].id;
+          }
         }
+      write_ground_truth_row(y, centre);
+      if (s_.fast_path) {
+        measure_row(y, centre);
+      } else {
+        for (int x = 0; x < s_.width; ++x) write_pixel(x, y, row * s_.width + x);
       }
-      write_pixel(x, y, lane);
     }
   }
 
  private:
-  Sample& sample_at(int sample, int lane) { return samples_[static_cast<std::size_t>(sample) * kPacket + lane]; }
+  struct HitInstance {
+    Eigen::Matrix3f rotation;             // normals: mesh frame -> world
+    const Eigen::Vector3f* face_normals;  // unit, mesh frame
+    std::uint16_t id;
+  };
+
+  // Sample `sample` of strip pixel p (= row * width + x).
+  Sample& sample_at(int sample, int p) { return samples_[static_cast<std::size_t>(sample) * strip_pixels_ + p]; }
 
   // One camera ray per pixel of the block at sub-pixel offset `sample`, then the shadow rays.
   void trace(int x0, int y0, int sample) {
     alignas(64) RTCRayHit16 rays;
     alignas(64) int active[kPacket];
-    const Eigen::Vector2f offset = s_.sample_offsets[sample];
-    const CameraIntrinsics& cam = s_.config.camera;
+    const float* dx = &s_.ray_dx[static_cast<std::size_t>(sample) * s_.width];
+    const float* dy = &s_.ray_dy[static_cast<std::size_t>(sample) * s_.height];
+    const Eigen::Matrix3f& r = s_.camera_rotation;
     for (int lane = 0; lane < kPacket; ++lane) {
       const int x = x0 + lane % kBlock, y = y0 + lane / kBlock;
-      active[lane] = (x < s_.width && y < s_.height) ? -1 : 0;
-      const Eigen::Vector3f d_camera(static_cast<float>((x + offset.x() - cam.cx) / cam.fx),
-                                     static_cast<float>((y + offset.y() - cam.cy) / cam.fy), 1.0f);
-      const Eigen::Vector3f d = s_.camera_rotation * d_camera;
+      const bool inside = x < s_.width && y < s_.height;
+      active[lane] = inside ? -1 : 0;
+      // Outside lanes take the nearest inside pixel's ray: finite values, no table overrun.
+      const float cx = dx[std::min(x, s_.width - 1)], cy = dy[std::min(y, s_.height - 1)];
       rays.ray.org_x[lane] = s_.camera_centre.x();
       rays.ray.org_y[lane] = s_.camera_centre.y();
       rays.ray.org_z[lane] = s_.camera_centre.z();
-      rays.ray.dir_x[lane] = d.x();
-      rays.ray.dir_y[lane] = d.y();
-      rays.ray.dir_z[lane] = d.z();
+      rays.ray.dir_x[lane] = r(0, 0) * cx + r(0, 1) * cy + r(0, 2);
+      rays.ray.dir_y[lane] = r(1, 0) * cx + r(1, 1) * cy + r(1, 2);
+      rays.ray.dir_z[lane] = r(2, 0) * cx + r(2, 1) * cy + r(2, 2);
       rays.ray.tnear[lane] = 0.0f;
       rays.ray.tfar[lane] = std::numeric_limits<float>::infinity();
       rays.ray.time[lane] = 0.0f;
@@ -214,77 +258,96 @@ class BlockRenderer {
     }
     rtcIntersect16(active, scene_, &context_, &rays);
 
+    // Gather the hit normals (world, unit) lane by lane; the rest runs as branch-free lane loops
+    // the compiler vectorises, writing the shadow packet (structure of arrays) directly.
+    alignas(64) float nx[kPacket], ny[kPacket], nz[kPacket], t[kPacket];
+    alignas(64) int hit[kPacket];
+    std::uint16_t ids[kPacket];
+    for (int lane = 0; lane < kPacket; ++lane) {
+      hit[lane] = active[lane] && rays.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID ? -1 : 0;
+      Eigen::Vector3f n(0.0f, 0.0f, -1.0f);
+      ids[lane] = 0;
+      if (hit[lane]) {
+        const HitInstance& instance = hit_instances_[rays.hit.instID[0][lane]];
+        n = instance.rotation * instance.face_normals[rays.hit.primID[lane]];
+        ids[lane] = instance.id;
+      }
+      nx[lane] = n.x(), ny[lane] = n.y(), nz[lane] = n.z();
+      t[lane] = hit[lane] ? rays.ray.tfar[lane] : 0.0f;
+    }
     alignas(64) RTCRay16 shadow;
     alignas(64) int shadow_active[kPacket];
-    bool any_shadow = false;
+    alignas(64) float cos_camera[kPacket], cos_projector[kPacket], u_projector[kPacket];
+    alignas(64) int backface[kPacket];
+    const Eigen::Matrix3f& pr = s_.projector_rotation_t;
+    const Eigen::Vector3f& c = s_.camera_centre;
+    const Eigen::Vector3f& pc = s_.projector_centre;
+    const float fxp = static_cast<float>(s_.fxp), fyp = static_cast<float>(s_.fyp);
+    const float cxp = static_cast<float>(s_.cxp), cyp = static_cast<float>(s_.cyp);
+    const float u_max = s_.projector_width - 0.5f, v_max = s_.projector_height - 0.5f;
+    int any_shadow = 0;
     for (int lane = 0; lane < kPacket; ++lane) {
-      Sample& out = sample_at(sample, lane);
-      out = Sample{};
-      shadow_active[lane] = 0;
+      const float dx = rays.ray.dir_x[lane], dy = rays.ray.dir_y[lane], dz = rays.ray.dir_z[lane];
+      const float dn_raw = nx[lane] * dx + ny[lane] * dy + nz[lane] * dz;
+      const bool back = dn_raw > 0.0f;
+      const float sign = back ? -1.0f : 1.0f;  // normals face the camera
+      const float mx = sign * nx[lane], my = sign * ny[lane], mz = sign * nz[lane];
+      nx[lane] = mx, ny[lane] = my, nz[lane] = mz;
+      cos_camera[lane] = std::abs(dn_raw) / std::sqrt(dx * dx + dy * dy + dz * dz);
+      const float px = c.x() + t[lane] * dx, py = c.y() + t[lane] * dy, pz = c.z() + t[lane] * dz;
+      float lx = pc.x() - px, ly = pc.y() - py, lz = pc.z() - pz;  // to the projector
+      const float distance = std::sqrt(lx * lx + ly * ly + lz * lz);
+      const float inv_distance = 1.0f / distance;
+      lx *= inv_distance, ly *= inv_distance, lz *= inv_distance;
+      const float cp = mx * lx + my * ly + mz * lz;
+      cos_projector[lane] = cp;
+      // Projector-frame direction of the hit as seen from the projector (-l); its image coordinates.
+      const float qx = -(pr(0, 0) * lx + pr(0, 1) * ly + pr(0, 2) * lz);
+      const float qy = -(pr(1, 0) * lx + pr(1, 1) * ly + pr(1, 2) * lz);
+      const float qz = -(pr(2, 0) * lx + pr(2, 1) * ly + pr(2, 2) * lz);
+      const float inv_qz = 1.0f / (qz > 0.0f ? qz : 1.0f);
+      const float u = fxp * qx * inv_qz + cxp, v = fyp * qy * inv_qz + cyp;
+      u_projector[lane] = u;
+      backface[lane] = back ? -1 : 0;
+      const bool lightable = hit[lane] && !back && cp > 0.0f && qz > 0.0f && u >= -0.5f && u <= u_max &&
+                             v >= -0.5f && v <= v_max;
       // Inactive lanes still get harmless values: Embree's packet code may read them.
-      shadow.org_x[lane] = shadow.org_y[lane] = shadow.org_z[lane] = 0.0f;
-      shadow.dir_x[lane] = shadow.dir_y[lane] = 0.0f;
-      shadow.dir_z[lane] = 1.0f;
+      shadow_active[lane] = lightable ? -1 : 0;
+      shadow.org_x[lane] = lightable ? px + kShadowOffsetMm * mx : 0.0f;
+      shadow.org_y[lane] = lightable ? py + kShadowOffsetMm * my : 0.0f;
+      shadow.org_z[lane] = lightable ? pz + kShadowOffsetMm * mz : 0.0f;
+      shadow.dir_x[lane] = lightable ? lx : 0.0f;
+      shadow.dir_y[lane] = lightable ? ly : 0.0f;
+      shadow.dir_z[lane] = lightable ? lz : 1.0f;
       shadow.tnear[lane] = 0.0f;
-      shadow.tfar[lane] = -std::numeric_limits<float>::infinity();
+      shadow.tfar[lane] = lightable ? distance : -std::numeric_limits<float>::infinity();
       shadow.time[lane] = 0.0f;
       shadow.mask[lane] = 0xffffffffu;
       shadow.id[lane] = lane;
       shadow.flags[lane] = 0;
-      if (!active[lane] || rays.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
-      const unsigned instance_index = rays.hit.instID[0][lane];
-      const InstanceData& instance = instances_[instance_index];
-      const Eigen::Vector3f d(rays.ray.dir_x[lane], rays.ray.dir_y[lane], rays.ray.dir_z[lane]);
-      const float t = rays.ray.tfar[lane];
-      Eigen::Vector3f n = instance.rotation * meshes_[instance.mesh].face_normals[rays.hit.primID[lane]];
-      float dn = n.dot(d);
-      out.hit = true;
-      out.z = t;
-      out.id = instance.id;
-      out.backface = dn > 0;
-      if (out.backface) {
-        n = -n;
-        dn = -dn;
-      }
-      out.normal_world = n;
-      out.cos_camera = -dn / d.norm();
-      const Eigen::Vector3f point = s_.camera_centre + t * d;
-      Eigen::Vector3f to_projector = s_.projector_centre - point;
-      const float distance = to_projector.norm();
-      to_projector /= distance;
-      out.cos_projector = n.dot(to_projector);
-      const Eigen::Vector3f in_projector = s_.projector_rotation_t * (point - s_.projector_centre);
-      if (out.backface || in_projector.z() <= 0 || out.cos_projector <= 0) continue;
-      const double u = s_.fxp * in_projector.x() / in_projector.z() + s_.cxp;
-      const double v = s_.fyp * in_projector.y() / in_projector.z() + s_.cyp;
-      if (u < -0.5 || u > s_.projector_width - 0.5 || v < -0.5 || v > s_.projector_height - 0.5) continue;
-      out.u_projector = u;
-      const Eigen::Vector3f origin = point + kShadowOffsetMm * n;
-      shadow.org_x[lane] = origin.x();
-      shadow.org_y[lane] = origin.y();
-      shadow.org_z[lane] = origin.z();
-      shadow.dir_x[lane] = to_projector.x();
-      shadow.dir_y[lane] = to_projector.y();
-      shadow.dir_z[lane] = to_projector.z();
-      shadow.tnear[lane] = 0.0f;
-      shadow.tfar[lane] = distance;
-      shadow.time[lane] = 0.0f;
-      shadow.mask[lane] = 0xffffffffu;
-      shadow.id[lane] = lane;
-      shadow.flags[lane] = 0;
-      shadow_active[lane] = -1;
-      any_shadow = true;
+      any_shadow |= shadow_active[lane];
     }
-    if (!any_shadow) return;
-    rtcOccluded16(shadow_active, scene_, &shadow_context_, &shadow);
-    for (int lane = 0; lane < kPacket; ++lane)
-      if (shadow_active[lane]) sample_at(sample, lane).lit = shadow.tfar[lane] >= 0.0f;  // -inf = occluded
+    if (any_shadow) rtcOccluded16(shadow_active, scene_, &shadow_context_, &shadow);
+    for (int lane = 0; lane < kPacket; ++lane) {
+      if (!active[lane]) continue;
+      Sample& out = sample_at(sample, (lane / kBlock) * s_.width + x0 + lane % kBlock);
+      out = Sample{};
+      if (!hit[lane]) continue;
+      out.hit = true;
+      out.z = t[lane];
+      out.id = ids[lane];
+      out.backface = backface[lane] != 0;
+      out.normal_world = Eigen::Vector3f(nx[lane], ny[lane], nz[lane]);
+      out.cos_camera = cos_camera[lane];
+      out.cos_projector = cos_projector[lane];
+      out.u_projector = shadow_active[lane] ? u_projector[lane] : 0.0;
+      out.lit = shadow_active[lane] && shadow.tfar[lane] >= 0.0f;  // -inf = occluded
+    }
   }
 
   Eigen::Vector3d camera_direction(int x, int y, int sample) const {
-    const CameraIntrinsics& cam = s_.config.camera;
-    const Eigen::Vector2f offset = s_.sample_offsets[sample];
-    return {(x + offset.x() - cam.cx) / cam.fx, (y + offset.y() - cam.cy) / cam.fy, 1.0};
+    return {s_.dir_x[static_cast<std::size_t>(sample) * s_.width + x],
+            s_.dir_y[static_cast<std::size_t>(sample) * s_.height + y], 1.0};
   }
 
   bool measurable(const Sample& s) const {
@@ -296,8 +359,67 @@ class BlockRenderer {
     return std::isfinite(z) && z >= s_.config.working_range.near_mm && z <= s_.config.working_range.far_mm;
   }
 
+  // Ground truth of one row from the pixel centres: ideal depth, instance id, camera-frame normal.
+  void write_ground_truth_row(int y, const Sample* centre) {
+    float* ideal = &frame_.ideal_depth_mm(0, y);
+    std::uint16_t* id = &frame_.instance_id(0, y);
+    Eigen::Vector3f* normal = &frame_.normal(0, y);
+    const Eigen::Matrix3f rt = s_.camera_rotation.transpose();
+    for (int x = 0; x < s_.width; ++x) {
+      const Sample& c = centre[x];
+      ideal[x] = c.hit ? c.z : 0.0f;
+      id[x] = c.hit ? c.id : 0;
+      normal[x] = c.hit ? Eigen::Vector3f(rt * c.normal_world) : Eigen::Vector3f::Zero();
+    }
+  }
+
+  // The default model for one row (noise model, one sample per pixel): decoding noise,
+  // triangulation, working range and quantisation, with no per-pixel division but the
+  // triangulation's, and the 16-bit rounding as an add/subtract.
+  void measure_row(int y, const Sample* centre) {
+    const int width = s_.width;
+    float* depth = &frame_.depth_mm(0, y);
+    std::uint8_t* valid = &frame_.valid(0, y);
+    const double near = s_.config.working_range.near_mm, far = s_.config.working_range.far_mm;
+    const double dy = s_.dir_y[y];
+    // r0 . d and r2 . d for d = (dx, dy, 1): affine in dx along the row.
+    const double r0_row = s_.r0.y() * dy + s_.r0.z(), r2_row = s_.r2.y() * dy + s_.r2.z();
+    const double grazing = s_.config.noise.grazing_exponent;
+    const std::uint64_t row_index = static_cast<std::uint64_t>(y) * width;
+    for (int x = 0; x < width; ++x) {
+      const Sample& s = centre[x];
+      double z = std::numeric_limits<double>::quiet_NaN();
+      if (measurable(s)) {
+        z = s.z;
+        if (s_.sigma_px > 0) {
+          // Decoding error in projector columns, larger at grazing view (the stripe image is compressed).
+          const double cos_camera = std::max(s.cos_camera, 1e-3f);
+          const double sigma = s_.sigma_px / (grazing == 1.0 ? cos_camera : std::pow(cos_camera, grazing));
+          const double g = standard_normal(sample_bits(s_.decoding_key, row_index + x, 1, 0));
+          const double a = (s.u_projector + sigma * g - s_.cxp) * s_.inv_fxp;
+          const double dx = s_.dir_x[x];
+          const double denominator = (s_.r0.x() * dx + r0_row) - a * (s_.r2.x() * dx + r2_row);
+          z = std::abs(denominator) < 1e-12 ? std::numeric_limits<double>::quiet_NaN()
+                                            : (s_.r0_dot_baseline - a * s_.r2_dot_baseline) / denominator;
+        }
+      }
+      double quantised = 0.0;
+      if (z >= near && z <= far) {  // false for NaN
+        if (s_.depth16_scale > 0) {
+          // Same arithmetic as encode_depth16 + decode_depth16 (core/depth_codec.h), inlined.
+          const double v = round_nonnegative(z / s_.depth16_scale);
+          quantised = v < 1.0 || v > 65535.0 ? 0.0 : v * s_.depth16_scale;
+        } else {
+          quantised = quantise(z);
+        }
+      }
+      depth[x] = static_cast<float>(quantised);
+      valid[x] = quantised > 0.0 ? 1 : 0;
+    }
+  }
+
   // Noise-model measurement of one sample: triangulated from a noisy decoded column; NaN = none.
-  double measure_sample(const Sample& s, int x, int y, int sample, CounterRng& rng) const {
+  double measure_sample(const Sample& s, int x, int y, int sample) const {
     if (!measurable(s)) return std::numeric_limits<double>::quiet_NaN();
     const NoiseConfig& noise = s_.config.noise;
     double z = s.z;
@@ -306,21 +428,20 @@ class BlockRenderer {
       const double cos_camera = std::max(s.cos_camera, 1e-3f);
       const double sigma = noise.decoding_sigma_px / (noise.grazing_exponent == 1.0 ? cos_camera
                                                                                     : std::pow(cos_camera, noise.grazing_exponent));
-      rng = CounterRng(derive_key(s_.decoding_key, static_cast<std::uint64_t>(y) * s_.width + x), sample);
-      z = s_.triangulate(s.u_projector + sigma * standard_normal(rng), camera_direction(x, y, sample));
+      const std::uint64_t bits = sample_bits(s_.decoding_key, static_cast<std::uint64_t>(y) * s_.width + x, s_.sample_count, sample);
+      z = s_.triangulate(s.u_projector + sigma * standard_normal(bits), camera_direction(x, y, sample));
     }
     return in_range(z) ? z : std::numeric_limits<double>::quiet_NaN();
   }
 
-  double measure_noise_model(int x, int y, int lane) {
-    CounterRng rng(0);
-    if (s_.sample_count == 1) return measure_sample(sample_at(0, lane), x, y, 0, rng);
+  double measure_noise_model(int x, int y, int p) {
+    if (s_.sample_count == 1) return measure_sample(sample_at(0, p), x, y, 0);
     // Supersampled: combine the sub-samples; a pixel straddling a depth edge mixes or drops.
     const int n = s_.sample_count - 1;
     double sum = 0, zmin = std::numeric_limits<double>::infinity(), zmax = -zmin;
     int valid = 0;
     for (int sample = 1; sample < s_.sample_count; ++sample) {
-      const double z = measure_sample(sample_at(sample, lane), x, y, sample, rng);
+      const double z = measure_sample(sample_at(sample, p), x, y, sample);
       if (std::isnan(z)) continue;
       sum += z;
       ++valid;
@@ -331,14 +452,14 @@ class BlockRenderer {
     const bool straddles_edge = zmax - zmin > s_.config.edge_threshold_mm;
     if (straddles_edge) {
       if (s_.config.edge_mode == EdgeMode::drop) return std::numeric_limits<double>::quiet_NaN();
-      if (s_.config.edge_mode == EdgeMode::keep) return measure_sample(sample_at(0, lane), x, y, 0, rng);
+      if (s_.config.edge_mode == EdgeMode::keep) return measure_sample(sample_at(0, p), x, y, 0);
     }
     return sum / valid;
   }
 
   // Pattern mode: render the stripe images (and their inverses) the camera pixel sees, add camera
   // noise, decode, triangulate through the pixel centre.
-  double measure_pattern(int x, int y, int lane) {
+  double measure_pattern(int x, int y, int pixel) {
     const PatternConfig& p = s_.config.pattern;
     const bool phase = s_.config.pattern_mode == PatternMode::gray_code_phase_shift;
     const int bits = s_.gray_bits;
@@ -347,7 +468,7 @@ class BlockRenderer {
     const double weight = 1.0 / (s_.sample_count - first);
     bool any_hit = false;
     for (int sample = first; sample < s_.sample_count; ++sample) {
-      const Sample& s = sample_at(sample, lane);
+      const Sample& s = sample_at(sample, pixel);
       if (!s.hit || s.backface) continue;
       any_hit = true;
       const double base = weight * p.albedo * p.ambient;
@@ -363,7 +484,7 @@ class BlockRenderer {
           image[2 * bits + j] += base + direct * 0.5 * (1.0 + s_.phase_attenuation * std::cos(angle - j * 0.5 * kPi));
       }
     }
-    const Sample& centre = sample_at(0, lane);
+    const Sample& centre = sample_at(0, pixel);
     if (!any_hit || (centre.hit && (centre.backface || centre.cos_camera < s_.cos_max_incidence)))
       return std::numeric_limits<double>::quiet_NaN();
     const int image_count = 2 * bits + (phase ? 4 : 0);
@@ -393,14 +514,10 @@ class BlockRenderer {
     return in_range(z) ? z : std::numeric_limits<double>::quiet_NaN();
   }
 
-  void write_pixel(int x, int y, int lane) {
-    const Sample& centre = sample_at(0, lane);
-    frame_.ideal_depth_mm(x, y) = centre.hit ? centre.z : 0.0f;
-    frame_.instance_id(x, y) = centre.hit ? centre.id : 0;
-    frame_.normal(x, y) = centre.hit ? Eigen::Vector3f(s_.camera_rotation.transpose() * centre.normal_world)
-                                     : Eigen::Vector3f::Zero();
-    const double z = s_.config.pattern_mode == PatternMode::noise_model ? measure_noise_model(x, y, lane)
-                                                                         : measure_pattern(x, y, lane);
+  // The general model of one pixel (supersampling or pattern modes); ground truth is written apart.
+  void write_pixel(int x, int y, int p) {
+    const double z = s_.config.pattern_mode == PatternMode::noise_model ? measure_noise_model(x, y, p)
+                                                                         : measure_pattern(x, y, p);
     const double quantised = std::isnan(z) ? 0.0 : quantise(z);
     frame_.depth_mm(x, y) = static_cast<float>(quantised);
     frame_.valid(x, y) = quantised > 0.0 ? 1 : 0;
@@ -417,13 +534,13 @@ class BlockRenderer {
   }
 
   const Setup& s_;
-  const std::vector<MeshData>& meshes_;
-  const std::vector<InstanceData>& instances_;
   RTCScene scene_;
   Frame& frame_;
+  std::size_t strip_pixels_;  // kBlock rows of the image
   RTCIntersectContext context_;
   RTCIntersectContext shadow_context_;
-  std::vector<Sample> samples_;
+  std::vector<HitInstance> hit_instances_;
+  std::vector<Sample> samples_;  // [sample][row in strip][x]
 };
 
 // Drops pixels on depth edges at random (noise on), rows [y0, y1). Reads only ideal depth, which
@@ -434,20 +551,24 @@ void drop_edge_pixels(const Setup& s, Frame& frame, int y0, int y1) {
   if (dropout <= 0) return;
   const Image<float>& ideal = frame.ideal_depth_mm;
   const float threshold = static_cast<float>(config.edge_threshold_mm);
+  const int width = s.width;
+  auto jump = [threshold](float here, float there) { return there == 0.0f || std::abs(there - here) > threshold; };
   for (int y = y0; y < y1; ++y) {
-    for (int x = 0; x < s.width; ++x) {
-      if (!frame.valid(x, y)) continue;
-      const float here = ideal(x, y);
-      auto jump = [&](int nx, int ny) {
-        if (nx < 0 || ny < 0 || nx >= s.width || ny >= s.height) return false;
-        const float there = ideal(nx, ny);
-        return there == 0.0f || std::abs(there - here) > threshold;
-      };
-      if (!(jump(x - 1, y) || jump(x + 1, y) || jump(x, y - 1) || jump(x, y + 1))) continue;
-      CounterRng rng(derive_key(s.dropout_key, static_cast<std::uint64_t>(y) * s.width + x));
-      if (rng.uniform() < dropout) {
-        frame.depth_mm(x, y) = 0.0f;
-        frame.valid(x, y) = 0;
+    const float* row = &ideal(0, y);
+    const float* up = y > 0 ? &ideal(0, y - 1) : nullptr;
+    const float* down = y + 1 < s.height ? &ideal(0, y + 1) : nullptr;
+    std::uint8_t* valid = &frame.valid(0, y);
+    float* depth = &frame.depth_mm(0, y);
+    for (int x = 0; x < width; ++x) {
+      if (!valid[x]) continue;
+      const float here = row[x];
+      const bool edge = (x > 0 && jump(here, row[x - 1])) || (x + 1 < width && jump(here, row[x + 1])) ||
+                        (up && jump(here, up[x])) || (down && jump(here, down[x]));
+      if (!edge) continue;
+      const std::uint64_t bits = sample_bits(s.dropout_key, static_cast<std::uint64_t>(y) * width + x, 1, 0);
+      if (static_cast<double>(bits >> 11) * 0x1.0p-53 < dropout) {  // uniform in [0, 1)
+        depth[x] = 0.0f;
+        valid[x] = 0;
       }
     }
   }
@@ -513,6 +634,28 @@ Setup make_setup(const SensorConfig& config, std::uint64_t seed) {
   while ((1 << s.gray_bits) < config.projector.width) ++s.gray_bits;
   const double period = config.pattern.phase_period_px;
   s.phase_attenuation = std::exp(-2.0 * kPi * kPi * config.pattern.blur_px * config.pattern.blur_px / (period * period));
+  const CameraIntrinsics& cam = config.camera;
+  s.ray_dx.resize(static_cast<std::size_t>(s.sample_count) * s.width);
+  s.dir_x.resize(s.ray_dx.size());
+  s.ray_dy.resize(static_cast<std::size_t>(s.sample_count) * s.height);
+  s.dir_y.resize(s.ray_dy.size());
+  for (int sample = 0; sample < s.sample_count; ++sample) {
+    const Eigen::Vector2f offset = s.sample_offsets[sample];
+    for (int x = 0; x < s.width; ++x) {
+      const double dx = (x + offset.x() - cam.cx) / cam.fx;
+      s.dir_x[static_cast<std::size_t>(sample) * s.width + x] = dx;
+      s.ray_dx[static_cast<std::size_t>(sample) * s.width + x] = static_cast<float>(dx);
+    }
+    for (int y = 0; y < s.height; ++y) {
+      const double dy = (y + offset.y() - cam.cy) / cam.fy;
+      s.dir_y[static_cast<std::size_t>(sample) * s.height + y] = dy;
+      s.ray_dy[static_cast<std::size_t>(sample) * s.height + y] = static_cast<float>(dy);
+    }
+  }
+  s.inv_fxp = 1.0 / s.fxp;
+  s.fast_path = config.pattern_mode == PatternMode::noise_model && s.sample_count == 1;
+  s.sigma_px = config.noise.enabled ? config.noise.decoding_sigma_px : 0.0;
+  s.depth16_scale = config.quantisation == Quantisation::depth16 ? config.camera.depth_scale : 0.0;
   return s;
 }
 
@@ -695,25 +838,23 @@ void Sensor::render_into(const SensorConfig& config, std::uint64_t seed, Frame& 
   frame.config = config;
   frame.seed = seed;
 
-  const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
-  const int tile_count = tiles_x * tiles_y;
+  // Work unit: a strip of kBlock rows (one row of 4x4 packets), so that the per-pixel model runs
+  // over whole contiguous rows; 120 strips at 480 rows, handed out one at a time, balance threads.
+  const int strip_count = (height + kBlock - 1) / kBlock;
   const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int thread_count = std::clamp(config.threads > 0 ? config.threads : hardware, 1, tile_count);
+  const int thread_count = std::clamp(config.threads > 0 ? config.threads : hardware, 1, strip_count);
   // Each pixel's result depends only on the scene, the config, the seed and its coordinates, so
-  // the order in which threads take tiles changes nothing.
-  std::vector<BlockRenderer> renderers;
+  // the order in which threads take strips changes nothing.
+  std::vector<StripRenderer> renderers;
   for (int t = 0; t < thread_count; ++t) renderers.emplace_back(setup, impl_->meshes, impl_->instances, impl_->top, frame);
   struct Counts {
     long hits = 0, backfaces = 0;
     int backface_instance = -1;
   };
   std::vector<Counts> counts(thread_count);
-  parallel_for(thread_count, tile_count, [&](int worker, int tile) {
-    const int tx = (tile % tiles_x) * kTile, ty = (tile / tiles_x) * kTile;
+  parallel_for(thread_count, strip_count, [&](int worker, int strip) {
     Counts& c = counts[worker];
-    for (int by = ty; by < std::min(ty + kTile, height); by += kBlock)
-      for (int bx = tx; bx < std::min(tx + kTile, width); bx += kBlock)
-        renderers[worker].render_block(bx, by, c.hits, c.backfaces, c.backface_instance);
+    renderers[worker].render_strip(strip * kBlock, c.hits, c.backfaces, c.backface_instance);
   });
   Counts total;
   for (const Counts& c : counts) {
