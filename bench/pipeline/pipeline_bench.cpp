@@ -1,6 +1,8 @@
 // Each pipeline stage and the whole pipeline at 640x480, N = 8, K = 9, for the two-finger and
 // the vacuum gripper, with every registered kernel (issue 2 and 3). The scene is the built-in
 // synthetic one. Run: build/bench/pipeline/fge_pipeline_bench --benchmark_format=json
+// BM_*Reused and BM_Planner measure the steady state of many frames (prepared objects and
+// buffers reused: GraspPlanner); BM_HeightMap, BM_Segmentation and BM_Pipeline the one-shot calls.
 // The paper: 0.31 s (two-finger) and 0.17 s (vacuum) on a 2 GHz Core2 Duo.
 
 #include <benchmark/benchmark.h>
@@ -52,6 +54,31 @@ void BM_Segmentation(benchmark::State& state) {
 }
 BENCHMARK(BM_Segmentation)->Unit(benchmark::kMillisecond);
 
+// The same stages writing into buffers kept from the previous frame (as GraspPlanner runs them).
+void BM_HeightMapReused(benchmark::State& state) {
+  const Fixture& f = fixture();
+  HeightMap map;
+  HeightMapScratch scratch;
+  for (auto _ : state) {
+    make_height_map(f.depth, f.config.height_map, map, scratch);
+    benchmark::DoNotOptimize(map.valid_count);
+  }
+  state.SetItemsProcessed(state.iterations() * f.depth.width() * f.depth.height());
+}
+BENCHMARK(BM_HeightMapReused)->Unit(benchmark::kMillisecond);
+
+void BM_SegmentationReused(benchmark::State& state) {
+  const Fixture& f = fixture();
+  Segmentation seg;
+  SegmentationScratch scratch;
+  for (auto _ : state) {
+    segment(f.map, f.config.segmentation, {}, f.pitch, seg, scratch);
+    benchmark::DoNotOptimize(seg.candidates.data());
+  }
+  state.SetItemsProcessed(state.iterations() * f.depth.width() * f.depth.height());
+}
+BENCHMARK(BM_SegmentationReused)->Unit(benchmark::kMillisecond);
+
 void BM_GripperModel(benchmark::State& state) {
   const Fixture& f = fixture();
   const int which = static_cast<int>(state.range(0));
@@ -69,7 +96,11 @@ void BM_Graspability(benchmark::State& state, std::string kernel) {
   config.keep_maps = false;
   const GripperModel model = build_gripper_model(f.gripper(which), f.pitch, config.orientations);
   GraspabilityEvaluator evaluator(model, f.depth.size(), config);
-  for (auto _ : state) benchmark::DoNotOptimize(evaluator.evaluate(f.map, f.segmentation));
+  std::vector<CandidateGrasp> results;
+  for (auto _ : state) {
+    evaluator.evaluate(f.map, f.segmentation, results);
+    benchmark::DoNotOptimize(results.data());
+  }
   set_labels(state, kernel, which);
   state.counters["candidates"] = static_cast<double>(f.segmentation.candidates.size());
 }
@@ -85,12 +116,27 @@ void BM_Pipeline(benchmark::State& state, std::string kernel) {
   set_labels(state, kernel, which);
 }
 
+// The steady state of many frames: one GraspPlanner (model, kernels, buffers) reused; the pitch
+// is the same every frame here, so nothing is rebuilt.
+void BM_Planner(benchmark::State& state, std::string kernel) {
+  const Fixture& f = fixture();
+  const int which = static_cast<int>(state.range(0));
+  PipelineConfig config = f.config;
+  config.graspability.kernel = kernel;
+  config.graspability.keep_maps = false;
+  GraspPlanner planner(f.gripper(which), config);
+  planner.plan(f.depth, f.scene.camera);  // the first frame prepares everything
+  for (auto _ : state) benchmark::DoNotOptimize(planner.plan(f.depth, f.scene.camera).grasps.data());
+  set_labels(state, kernel, which);
+}
+
 const int registered = [] {
   for (const std::string& name : kernels::kernel_names()) {
     // naive takes about a second a frame: two iterations are enough to see it.
     auto* g = benchmark::RegisterBenchmark(("BM_Graspability/" + name).c_str(), BM_Graspability, name);
     auto* p = benchmark::RegisterBenchmark(("BM_Pipeline/" + name).c_str(), BM_Pipeline, name);
-    for (auto* b : {g, p}) {
+    auto* q = benchmark::RegisterBenchmark(("BM_Planner/" + name).c_str(), BM_Planner, name);
+    for (auto* b : {g, p, q}) {
       b->ArgName("gripper")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
       if (name == "naive") b->Iterations(2);
     }

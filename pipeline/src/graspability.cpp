@@ -182,20 +182,26 @@ GraspabilityEvaluator::GraspabilityEvaluator(const GripperModel& gripper, Size i
 
 GraspabilityEvaluator::~GraspabilityEvaluator() = default;
 
-CandidateGrasp GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& map, const Segmentation& seg,
-                                                   const Candidate& c) const {
-  CandidateGrasp result;
+void GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& map, const Segmentation& seg,
+                                         const Candidate& c, CandidateGrasp& result) const {
+  // Start from a default result, keeping only the graspable map's storage (left empty here).
+  {
+    Image<std::uint8_t> keep = std::move(result.graspable);
+    result = CandidateGrasp{};
+    result.graspable = std::move(keep);
+    result.graspable.resize(0, 0);
+  }
   result.candidate = c.id;
   const GripperDescription& g = gripper_.description;
   const bool vacuum = g.target == TargetFunction::vacuum;
   if (vacuum) {
     if (config_.vacuum_max_plane_rms_mm > 0 && c.plane_rms_mm > config_.vacuum_max_plane_rms_mm) {
       result.skipped = "not flat enough for a pad: plane RMS " + std::to_string(c.plane_rms_mm) + " mm";
-      return result;
+      return;
     }
     if (config_.vacuum_max_tilt_deg > 0 && c.tilt_deg > config_.vacuum_max_tilt_deg) {
       result.skipped = "face tilted " + std::to_string(c.tilt_deg) + " degrees";
-      return result;
+      return;
     }
   }
   const Rect image{0, 0, size_.width, size_.height};
@@ -343,7 +349,7 @@ CandidateGrasp GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& m
     std::erase_if(peaks, [&](const Peak& p) { return p.f < best - tol; });
   }
   std::erase_if(peaks, [&](const Peak& p) { return p.f < best - tol; });
-  if (peaks.empty()) return result;
+  if (peaks.empty()) return;
   // Tie rule: the peak nearest the segment's centroid; then the lower orientation, then raster order.
   const Peak* chosen = nullptr;
   double chosen_d2 = 0;
@@ -361,16 +367,22 @@ CandidateGrasp GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& m
   result.orientation = chosen->i;
   result.theta = gripper_.thetas[chosen->i];
   result.score = chosen->f;
-  return result;
 }
 
 std::vector<CandidateGrasp> GraspabilityEvaluator::evaluate(const HeightMap& map, const Segmentation& seg) {
+  std::vector<CandidateGrasp> results;
+  evaluate(map, seg, results);
+  return results;
+}
+
+void GraspabilityEvaluator::evaluate(const HeightMap& map, const Segmentation& seg,
+                                     std::vector<CandidateGrasp>& results) {
   if (map.height.size() != size_) throw Error("depth", "height map size differs from the prepared size");
-  std::vector<CandidateGrasp> results(seg.candidates.size());
+  results.resize(seg.candidates.size());
   const int T = std::min<int>(static_cast<int>(workers_.size()), std::max<int>(1, static_cast<int>(seg.candidates.size())));
   auto run = [&](int t) {
     for (std::size_t k = t; k < seg.candidates.size(); k += T)
-      results[k] = evaluate_one(*workers_[t], map, seg, seg.candidates[k]);
+      evaluate_one(*workers_[t], map, seg, seg.candidates[k], results[k]);
   };
   if (T == 1) {
     run(0);
@@ -380,7 +392,6 @@ std::vector<CandidateGrasp> GraspabilityEvaluator::evaluate(const HeightMap& map
     run(0);
     for (auto& th : threads) th.join();
   }
-  return results;
 }
 
 }  // namespace fge::pipeline

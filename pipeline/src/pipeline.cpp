@@ -129,10 +129,48 @@ std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, co
   return grasps;
 }
 
-PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics& camera_in,
-                            const GripperDescription& gripper, const PipelineConfig& config,
-                            const HandEyeCalibration& calibration, const Image<std::uint8_t>& workspace_mask) {
+struct GraspPlanner::State {
+  GripperDescription gripper;
+  PipelineConfig config;
+  HandEyeCalibration calibration;
+  PipelineResult result;
+  HeightMapScratch height_scratch;
+  SegmentationScratch segmentation_scratch;
+  // Prepared for result.gripper (at model_pitch) and evaluator_size; null until the first frame.
+  std::unique_ptr<GraspabilityEvaluator> evaluator;
+  double model_pitch = 0.0;
+  Size evaluator_size{};
+};
+
+GraspPlanner::GraspPlanner(const GripperDescription& gripper, const PipelineConfig& config,
+                           const HandEyeCalibration& calibration)
+    : state_(std::make_unique<State>()) {
+  validate(config);
+  state_->gripper = gripper;
+  state_->config = config;
+  state_->calibration = calibration;
+}
+
+GraspPlanner::~GraspPlanner() = default;
+
+const PipelineResult& GraspPlanner::result() const { return state_->result; }
+const PipelineConfig& GraspPlanner::config() const { return state_->config; }
+
+PipelineResult GraspPlanner::release() {
+  PipelineResult out = std::move(state_->result);
+  state_->result = PipelineResult{};
+  // The evaluator stays valid for its pitch, but the model it was built from moved out with the
+  // result: rebuild both next time.
+  state_->evaluator.reset();
+  return out;
+}
+
+const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const CameraIntrinsics& camera_in,
+                                         const Image<std::uint8_t>& workspace_mask) {
   const auto t0 = std::chrono::steady_clock::now();
+  State& s = *state_;
+  const PipelineConfig& config = s.config;
+  PipelineResult& r = s.result;
   if (depth_mm.empty()) throw Error("depth", "image has no pixels");
   CameraIntrinsics camera = camera_in;
   if (camera.width == 0 && camera.height == 0) {
@@ -142,15 +180,19 @@ PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics
   if (camera.width != depth_mm.width() || camera.height != depth_mm.height())
     throw Error("depth", "image is " + std::to_string(depth_mm.width()) + "x" + std::to_string(depth_mm.height()) +
                              " but the camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
-  validate(config);
-  PipelineResult r;
-  r.height_map = make_height_map(depth_mm, config.height_map);
+  r.times = {};
+  make_height_map(depth_mm, config.height_map, r.height_map, s.height_scratch);
   r.times.height_map_ms = elapsed_ms(t0);
 
   auto t = std::chrono::steady_clock::now();
   const double z_nominal = config.working_distance_mm > 0 ? config.working_distance_mm : r.height_map.median_depth_mm;
   r.pitch_mm = z_nominal / camera.fx;
-  r.gripper = build_gripper_model(gripper, r.pitch_mm, config.graspability.orientations);
+  // The model depends only on (gripper, pitch, N): reuse it while the pitch is bit-identical.
+  if (!s.evaluator || r.pitch_mm != s.model_pitch) {
+    s.evaluator.reset();
+    r.gripper = build_gripper_model(s.gripper, r.pitch_mm, config.graspability.orientations);
+    s.model_pitch = r.pitch_mm;
+  }
   const int mask_side = r.gripper.radius_px() * 2 + 1;
   if (mask_side > depth_mm.width() || mask_side > depth_mm.height())
     throw Error("gripper", "its masks (" + std::to_string(mask_side) + " px across at " + std::to_string(r.pitch_mm) +
@@ -159,16 +201,34 @@ PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics
   r.times.gripper_ms = elapsed_ms(t);
 
   t = std::chrono::steady_clock::now();
-  r.segmentation = segment(r.height_map, config.segmentation, workspace_mask, r.pitch_mm);
+  segment(r.height_map, config.segmentation, workspace_mask, r.pitch_mm, r.segmentation, s.segmentation_scratch);
   r.times.segmentation_ms = elapsed_ms(t);
 
   t = std::chrono::steady_clock::now();
-  GraspabilityEvaluator evaluator(r.gripper, depth_mm.size(), config.graspability);
-  r.candidates = evaluator.evaluate(r.height_map, r.segmentation);
-  r.grasps = rank_grasps(r.candidates, r.segmentation, depth_mm, r.height_map, r.gripper, camera, calibration);
+  if (!s.evaluator || !(s.evaluator_size == depth_mm.size())) {
+    s.evaluator.reset();
+    s.evaluator = std::make_unique<GraspabilityEvaluator>(r.gripper, depth_mm.size(), config.graspability);
+    s.evaluator_size = depth_mm.size();
+  }
+  s.evaluator->evaluate(r.height_map, r.segmentation, r.candidates);
+  r.grasps = rank_grasps(r.candidates, r.segmentation, depth_mm, r.height_map, r.gripper, camera, s.calibration);
   r.times.graspability_ms = elapsed_ms(t);
   r.times.total_ms = elapsed_ms(t0);
   return r;
+}
+
+PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics& camera,
+                            const GripperDescription& gripper, const PipelineConfig& config,
+                            const HandEyeCalibration& calibration, const Image<std::uint8_t>& workspace_mask) {
+  // The input checks come before the configuration's, as they always have.
+  if (depth_mm.empty()) throw Error("depth", "image has no pixels");
+  if (!(camera.width == 0 && camera.height == 0) &&
+      (camera.width != depth_mm.width() || camera.height != depth_mm.height()))
+    throw Error("depth", "image is " + std::to_string(depth_mm.width()) + "x" + std::to_string(depth_mm.height()) +
+                             " but the camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
+  GraspPlanner planner(gripper, config, calibration);
+  planner.plan(depth_mm, camera, workspace_mask);
+  return planner.release();
 }
 
 nlohmann::json grasps_to_json(const std::vector<Grasp>& grasps) {

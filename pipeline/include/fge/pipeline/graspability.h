@@ -80,12 +80,15 @@ class GraspabilityEvaluator {
 
   // One result per candidate, in candidate order. Deterministic whatever config.threads is.
   std::vector<CandidateGrasp> evaluate(const HeightMap& map, const Segmentation& segmentation);
+  // The same, into `results` (resized to the candidates), reusing its graspable maps' buffers.
+  void evaluate(const HeightMap& map, const Segmentation& segmentation, std::vector<CandidateGrasp>& results);
 
   const GripperModel& gripper() const { return gripper_; }
 
  private:
   struct Worker;
-  CandidateGrasp evaluate_one(Worker& w, const HeightMap& map, const Segmentation& seg, const Candidate& c) const;
+  void evaluate_one(Worker& w, const HeightMap& map, const Segmentation& seg, const Candidate& c,
+                    CandidateGrasp& result) const;
 
   GripperModel gripper_;
   Size size_;

@@ -2,6 +2,7 @@
 // The whole method on one depth map: height map -> segmentation -> K candidates -> per
 // candidate thresholds -> counts (a kernel by name) -> graspability -> ranked grasps -> poses.
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -62,11 +63,44 @@ struct PipelineResult {
   StageTimes times;
 };
 
-// Runs everything. `workspace_mask` may be empty. Throws fge::Error for bad input.
+// Runs everything once (a fresh GraspPlanner). `workspace_mask` may be empty. Throws fge::Error
+// for bad input.
 PipelineResult run_pipeline(const Image<float>& depth_mm, const CameraIntrinsics& camera,
                             const GripperDescription& gripper, const PipelineConfig& config,
                             const HandEyeCalibration& calibration = {},
                             const Image<std::uint8_t>& workspace_mask = {});
+
+// The pipeline for many frames of one gripper and configuration: the gripper model, the prepared
+// kernels and every buffer (height map, labels, thresholded windows, smoothing) are kept between
+// frames, so a steady state of same-sized frames at the same pitch allocates (almost) nothing.
+// Results are exactly those of run_pipeline on the same frame, whatever frames came before.
+// The gripper model and kernels are rebuilt when the pitch changes (e.g. the median depth of a
+// frame, when working_distance_mm is 0) or the frame size changes. Not thread-safe: one planner
+// per thread (config.graspability.threads still parallelises candidates inside a frame).
+class GraspPlanner {
+ public:
+  // Throws fge::Error for a bad configuration (as validate()).
+  GraspPlanner(const GripperDescription& gripper, const PipelineConfig& config,
+               const HandEyeCalibration& calibration = {});
+  ~GraspPlanner();
+  GraspPlanner(const GraspPlanner&) = delete;
+  GraspPlanner& operator=(const GraspPlanner&) = delete;
+
+  // Runs everything on one frame (as run_pipeline). The result lives in the planner and is
+  // overwritten by the next call. Throws fge::Error for bad input (the result is then unspecified).
+  const PipelineResult& plan(const Image<float>& depth_mm, const CameraIntrinsics& camera,
+                             const Image<std::uint8_t>& workspace_mask = {});
+  // The result of the last plan().
+  const PipelineResult& result() const;
+  // Moves the last result out (the next plan() allocates its buffers afresh).
+  PipelineResult release();
+
+  const PipelineConfig& config() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // Ranks candidate peaks into grasps with poses (best score first; ties: lower candidate id).
 std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, const Segmentation& segmentation,
