@@ -10,3 +10,5 @@ target_include_directories(fge_raycast_sensor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(fge_raycast_sensor
   PUBLIC fge_core
   PRIVATE embree fge_cholmod fge_opencv Threads::Threads)
+# sqrt without errno: the per-pixel lane loops of sensor.cpp vectorise (errno is never read).
+set_source_files_properties(src/sensor.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include <embree3/rtcore.h>
+#include <emmintrin.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
@@ -182,7 +183,8 @@ class StripRenderer {
                 RTCScene scene, Frame& frame)
       : s_(setup), scene_(scene), frame_(frame),
         strip_pixels_(static_cast<std::size_t>(kBlock) * setup.width),
-        samples_(static_cast<std::size_t>(setup.sample_count) * strip_pixels_) {
+        samples_(static_cast<std::size_t>(setup.sample_count) * strip_pixels_),
+        row_z_(setup.width), row_a_(setup.width) {
     rtcInitIntersectContext(&context_);
     context_.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring pixels: coherent packets
     // Debian's Embree 3.13.5 hangs in rtcOccluded16 with the COHERENT flag on an instanced scene
@@ -285,47 +287,67 @@ class StripRenderer {
     const float fxp = static_cast<float>(s_.fxp), fyp = static_cast<float>(s_.fyp);
     const float cxp = static_cast<float>(s_.cxp), cyp = static_cast<float>(s_.cyp);
     const float u_max = s_.projector_width - 0.5f, v_max = s_.projector_height - 0.5f;
+    // SSE2 (the x86-64 baseline), four lanes at a time: GCC does not vectorise this loop by itself.
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), minus_half = _mm_set1_ps(-0.5f);
+    const __m128 sign_bit = _mm_set1_ps(-0.0f), offset = _mm_set1_ps(kShadowOffsetMm);
+    const __m128 minus_infinity = _mm_set1_ps(-std::numeric_limits<float>::infinity());
     int any_shadow = 0;
-    for (int lane = 0; lane < kPacket; ++lane) {
-      const float dx = rays.ray.dir_x[lane], dy = rays.ray.dir_y[lane], dz = rays.ray.dir_z[lane];
-      const float dn_raw = nx[lane] * dx + ny[lane] * dy + nz[lane] * dz;
-      const bool back = dn_raw > 0.0f;
-      const float sign = back ? -1.0f : 1.0f;  // normals face the camera
-      const float mx = sign * nx[lane], my = sign * ny[lane], mz = sign * nz[lane];
-      nx[lane] = mx, ny[lane] = my, nz[lane] = mz;
-      cos_camera[lane] = std::abs(dn_raw) / std::sqrt(dx * dx + dy * dy + dz * dz);
-      const float px = c.x() + t[lane] * dx, py = c.y() + t[lane] * dy, pz = c.z() + t[lane] * dz;
-      float lx = pc.x() - px, ly = pc.y() - py, lz = pc.z() - pz;  // to the projector
-      const float distance = std::sqrt(lx * lx + ly * ly + lz * lz);
-      const float inv_distance = 1.0f / distance;
-      lx *= inv_distance, ly *= inv_distance, lz *= inv_distance;
-      const float cp = mx * lx + my * ly + mz * lz;
-      cos_projector[lane] = cp;
-      // Projector-frame direction of the hit as seen from the projector (-l); its image coordinates.
-      const float qx = -(pr(0, 0) * lx + pr(0, 1) * ly + pr(0, 2) * lz);
-      const float qy = -(pr(1, 0) * lx + pr(1, 1) * ly + pr(1, 2) * lz);
-      const float qz = -(pr(2, 0) * lx + pr(2, 1) * ly + pr(2, 2) * lz);
-      const float inv_qz = 1.0f / (qz > 0.0f ? qz : 1.0f);
-      const float u = fxp * qx * inv_qz + cxp, v = fyp * qy * inv_qz + cyp;
-      u_projector[lane] = u;
-      backface[lane] = back ? -1 : 0;
-      const bool lightable = hit[lane] && !back && cp > 0.0f && qz > 0.0f && u >= -0.5f && u <= u_max &&
-                             v >= -0.5f && v <= v_max;
+    for (int lane = 0; lane < kPacket; lane += 4) {
+      const __m128 dx = _mm_load_ps(&rays.ray.dir_x[lane]), dy = _mm_load_ps(&rays.ray.dir_y[lane]),
+                   dz = _mm_load_ps(&rays.ray.dir_z[lane]);
+      __m128 mx = _mm_load_ps(&nx[lane]), my = _mm_load_ps(&ny[lane]), mz = _mm_load_ps(&nz[lane]);
+      const __m128 dn = _mm_add_ps(_mm_add_ps(_mm_mul_ps(mx, dx), _mm_mul_ps(my, dy)), _mm_mul_ps(mz, dz));
+      const __m128 back = _mm_cmpgt_ps(dn, zero);
+      const __m128 flip = _mm_and_ps(back, sign_bit);  // normals face the camera
+      mx = _mm_xor_ps(mx, flip), my = _mm_xor_ps(my, flip), mz = _mm_xor_ps(mz, flip);
+      _mm_store_ps(&nx[lane], mx), _mm_store_ps(&ny[lane], my), _mm_store_ps(&nz[lane], mz);
+      const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+      _mm_store_ps(&cos_camera[lane], _mm_div_ps(_mm_andnot_ps(sign_bit, dn), _mm_sqrt_ps(d2)));
+      const __m128 tl = _mm_load_ps(&t[lane]);
+      const __m128 px = _mm_add_ps(_mm_set1_ps(c.x()), _mm_mul_ps(tl, dx));
+      const __m128 py = _mm_add_ps(_mm_set1_ps(c.y()), _mm_mul_ps(tl, dy));
+      const __m128 pz = _mm_add_ps(_mm_set1_ps(c.z()), _mm_mul_ps(tl, dz));
+      __m128 lx = _mm_sub_ps(_mm_set1_ps(pc.x()), px), ly = _mm_sub_ps(_mm_set1_ps(pc.y()), py),
+             lz = _mm_sub_ps(_mm_set1_ps(pc.z()), pz);  // to the projector
+      const __m128 distance = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(lx, lx), _mm_mul_ps(ly, ly)), _mm_mul_ps(lz, lz)));
+      const __m128 inv_distance = _mm_div_ps(one, distance);
+      lx = _mm_mul_ps(lx, inv_distance), ly = _mm_mul_ps(ly, inv_distance), lz = _mm_mul_ps(lz, inv_distance);
+      const __m128 cp = _mm_add_ps(_mm_add_ps(_mm_mul_ps(mx, lx), _mm_mul_ps(my, ly)), _mm_mul_ps(mz, lz));
+      _mm_store_ps(&cos_projector[lane], cp);
+      // Projector-frame direction of the hit seen from the projector (-l), and its image coordinates.
+      auto row = [&](int i) {
+        return _mm_sub_ps(zero, _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(pr(i, 0)), lx), _mm_mul_ps(_mm_set1_ps(pr(i, 1)), ly)),
+                                           _mm_mul_ps(_mm_set1_ps(pr(i, 2)), lz)));
+      };
+      const __m128 qx = row(0), qy = row(1), qz = row(2);
+      const __m128 in_front = _mm_cmpgt_ps(qz, zero);
+      const __m128 inv_qz = _mm_div_ps(one, _mm_or_ps(_mm_and_ps(in_front, qz), _mm_andnot_ps(in_front, one)));
+      const __m128 u = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_set1_ps(fxp), qx), inv_qz), _mm_set1_ps(cxp));
+      const __m128 v = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_set1_ps(fyp), qy), inv_qz), _mm_set1_ps(cyp));
+      _mm_store_ps(&u_projector[lane], u);
+      _mm_store_ps(reinterpret_cast<float*>(&backface[lane]), back);
+      __m128 lightable = _mm_andnot_ps(back, _mm_load_ps(reinterpret_cast<const float*>(&hit[lane])));
+      lightable = _mm_and_ps(lightable, _mm_and_ps(_mm_cmpgt_ps(cp, zero), in_front));
+      lightable = _mm_and_ps(lightable, _mm_and_ps(_mm_cmpge_ps(u, minus_half), _mm_cmple_ps(u, _mm_set1_ps(u_max))));
+      lightable = _mm_and_ps(lightable, _mm_and_ps(_mm_cmpge_ps(v, minus_half), _mm_cmple_ps(v, _mm_set1_ps(v_max))));
+      auto select = [](__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); };
       // Inactive lanes still get harmless values: Embree's packet code may read them.
-      shadow_active[lane] = lightable ? -1 : 0;
-      shadow.org_x[lane] = lightable ? px + kShadowOffsetMm * mx : 0.0f;
-      shadow.org_y[lane] = lightable ? py + kShadowOffsetMm * my : 0.0f;
-      shadow.org_z[lane] = lightable ? pz + kShadowOffsetMm * mz : 0.0f;
-      shadow.dir_x[lane] = lightable ? lx : 0.0f;
-      shadow.dir_y[lane] = lightable ? ly : 0.0f;
-      shadow.dir_z[lane] = lightable ? lz : 1.0f;
-      shadow.tnear[lane] = 0.0f;
-      shadow.tfar[lane] = lightable ? distance : -std::numeric_limits<float>::infinity();
-      shadow.time[lane] = 0.0f;
+      _mm_store_ps(reinterpret_cast<float*>(&shadow_active[lane]), lightable);
+      _mm_store_ps(&shadow.org_x[lane], _mm_and_ps(lightable, _mm_add_ps(px, _mm_mul_ps(offset, mx))));
+      _mm_store_ps(&shadow.org_y[lane], _mm_and_ps(lightable, _mm_add_ps(py, _mm_mul_ps(offset, my))));
+      _mm_store_ps(&shadow.org_z[lane], _mm_and_ps(lightable, _mm_add_ps(pz, _mm_mul_ps(offset, mz))));
+      _mm_store_ps(&shadow.dir_x[lane], _mm_and_ps(lightable, lx));
+      _mm_store_ps(&shadow.dir_y[lane], _mm_and_ps(lightable, ly));
+      _mm_store_ps(&shadow.dir_z[lane], select(lightable, lz, one));
+      _mm_store_ps(&shadow.tnear[lane], zero);
+      _mm_store_ps(&shadow.tfar[lane], select(lightable, distance, minus_infinity));
+      _mm_store_ps(&shadow.time[lane], zero);
+      any_shadow |= _mm_movemask_ps(lightable);
+    }
+    for (int lane = 0; lane < kPacket; ++lane) {
       shadow.mask[lane] = 0xffffffffu;
       shadow.id[lane] = lane;
       shadow.flags[lane] = 0;
-      any_shadow |= shadow_active[lane];
     }
     if (any_shadow) rtcOccluded16(shadow_active, scene_, &shadow_context_, &shadow);
     for (int lane = 0; lane < kPacket; ++lane) {
@@ -373,49 +395,92 @@ class StripRenderer {
     }
   }
 
-  // The default model for one row (noise model, one sample per pixel): decoding noise,
-  // triangulation, working range and quantisation, with no per-pixel division but the
-  // triangulation's, and the 16-bit rounding as an add/subtract.
+  // The default model for one row (noise model, one sample per pixel), in two passes: the random
+  // draws (scalar: 64-bit hashing), then triangulation, working range and 16-bit quantisation as a
+  // branch-free loop over the row that the compiler vectorises.
   void measure_row(int y, const Sample* centre) {
     const int width = s_.width;
-    float* depth = &frame_.depth_mm(0, y);
-    std::uint8_t* valid = &frame_.valid(0, y);
-    const double near = s_.config.working_range.near_mm, far = s_.config.working_range.far_mm;
-    const double dy = s_.dir_y[y];
-    // r0 . d and r2 . d for d = (dx, dy, 1): affine in dx along the row.
-    const double r0_row = s_.r0.y() * dy + s_.r0.z(), r2_row = s_.r2.y() * dy + s_.r2.z();
+    double* z_row = row_z_.data();
+    double* a_row = row_a_.data();
     const double grazing = s_.config.noise.grazing_exponent;
+    const bool noisy = s_.sigma_px > 0;
     const std::uint64_t row_index = static_cast<std::uint64_t>(y) * width;
+    // Pass 1: z = ideal depth of measurable pixels (NaN otherwise); a = the noisy decoded column's
+    // slope (u' - cxp) / fxp.
     for (int x = 0; x < width; ++x) {
       const Sample& s = centre[x];
-      double z = std::numeric_limits<double>::quiet_NaN();
-      if (measurable(s)) {
-        z = s.z;
-        if (s_.sigma_px > 0) {
-          // Decoding error in projector columns, larger at grazing view (the stripe image is compressed).
-          const double cos_camera = std::max(s.cos_camera, 1e-3f);
-          const double sigma = s_.sigma_px / (grazing == 1.0 ? cos_camera : std::pow(cos_camera, grazing));
-          const double g = standard_normal(sample_bits(s_.decoding_key, row_index + x, 1, 0));
-          const double a = (s.u_projector + sigma * g - s_.cxp) * s_.inv_fxp;
-          const double dx = s_.dir_x[x];
-          const double denominator = (s_.r0.x() * dx + r0_row) - a * (s_.r2.x() * dx + r2_row);
-          z = std::abs(denominator) < 1e-12 ? std::numeric_limits<double>::quiet_NaN()
-                                            : (s_.r0_dot_baseline - a * s_.r2_dot_baseline) / denominator;
-        }
+      const bool m = measurable(s);
+      z_row[x] = m ? s.z : std::numeric_limits<double>::quiet_NaN();
+      a_row[x] = 0.0;
+      if (m && noisy) {
+        // Decoding error in projector columns, larger at grazing view (the stripe image is compressed).
+        const double cos_camera = std::max(s.cos_camera, 1e-3f);
+        const double sigma = s_.sigma_px / (grazing == 1.0 ? cos_camera : std::pow(cos_camera, grazing));
+        const double g = standard_normal(sample_bits(s_.decoding_key, row_index + x, 1, 0));
+        a_row[x] = (s.u_projector + sigma * g - s_.cxp) * s_.inv_fxp;
+      }
+    }
+    // Pass 2: triangulate (the plane of column u', normal r0 - a r2, meets the ray d = (dx, dy, 1);
+    // r0 . d and r2 . d are affine in dx along the row), working range, quantisation.
+    const double dy = s_.dir_y[y];
+    const double r0x = s_.r0.x(), r2x = s_.r2.x();
+    const double r0_row = s_.r0.y() * dy + s_.r0.z(), r2_row = s_.r2.y() * dy + s_.r2.z();
+    const double r0b = s_.r0_dot_baseline, r2b = s_.r2_dot_baseline;
+    const double* dx = s_.dir_x.data();
+    const double near = s_.config.working_range.near_mm, far = s_.config.working_range.far_mm;
+    const double scale = s_.depth16_scale;
+    float* depth = &frame_.depth_mm(0, y);
+    std::uint8_t* valid = &frame_.valid(0, y);
+    // One pixel, scalar: the reference for the SSE2 loop below, and its tail.
+    auto finish = [&](int x) {
+      double z = z_row[x];
+      if (noisy && !std::isnan(z)) {
+        const double a = a_row[x];
+        const double denominator = (r0x * dx[x] + r0_row) - a * (r2x * dx[x] + r2_row);
+        z = std::abs(denominator) < 1e-12 ? std::numeric_limits<double>::quiet_NaN() : (r0b - a * r2b) / denominator;
       }
       double quantised = 0.0;
       if (z >= near && z <= far) {  // false for NaN
-        if (s_.depth16_scale > 0) {
+        if (scale > 0) {
           // Same arithmetic as encode_depth16 + decode_depth16 (core/depth_codec.h), inlined.
-          const double v = round_nonnegative(z / s_.depth16_scale);
-          quantised = v < 1.0 || v > 65535.0 ? 0.0 : v * s_.depth16_scale;
+          const double v = round_nonnegative(z / scale);
+          quantised = v < 1.0 || v > 65535.0 ? 0.0 : v * scale;
         } else {
           quantised = quantise(z);
         }
       }
       depth[x] = static_cast<float>(quantised);
       valid[x] = quantised > 0.0 ? 1 : 0;
+    };
+    int x = 0;
+    if (scale > 0) {
+      // SSE2 (the x86-64 baseline), two pixels at a time: GCC does not vectorise the branchy form.
+      const __m128d v_r0x = _mm_set1_pd(r0x), v_r2x = _mm_set1_pd(r2x), v_r0_row = _mm_set1_pd(r0_row),
+                    v_r2_row = _mm_set1_pd(r2_row), v_r0b = _mm_set1_pd(r0b), v_r2b = _mm_set1_pd(r2b);
+      const __m128d v_near = _mm_set1_pd(near), v_far = _mm_set1_pd(far), v_scale = _mm_set1_pd(scale);
+      const __m128d tiny = _mm_set1_pd(1e-12), abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffll));
+      const __m128d shift = _mm_set1_pd(0x1.0p52), v_one = _mm_set1_pd(1.0), v_max = _mm_set1_pd(65535.0);
+      for (; x + 2 <= width; x += 2) {
+        __m128d z = _mm_loadu_pd(&z_row[x]);
+        __m128d ok = _mm_cmpord_pd(z, z);  // measurable
+        if (noisy) {
+          const __m128d a = _mm_loadu_pd(&a_row[x]), d = _mm_loadu_pd(&dx[x]);
+          const __m128d denominator = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(v_r0x, d), v_r0_row),
+                                                 _mm_mul_pd(a, _mm_add_pd(_mm_mul_pd(v_r2x, d), v_r2_row)));
+          z = _mm_div_pd(_mm_sub_pd(v_r0b, _mm_mul_pd(a, v_r2b)), denominator);
+          ok = _mm_andnot_pd(_mm_cmplt_pd(_mm_and_pd(denominator, abs_mask), tiny), ok);
+        }
+        ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmpge_pd(z, v_near), _mm_cmple_pd(z, v_far)));
+        const __m128d level = _mm_and_pd(ok, _mm_div_pd(z, v_scale));
+        const __m128d v = _mm_sub_pd(_mm_add_pd(level, shift), shift);  // = round_nonnegative
+        ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmpge_pd(v, v_one), _mm_cmple_pd(v, v_max)));
+        _mm_storel_pi(reinterpret_cast<__m64*>(&depth[x]), _mm_cvtpd_ps(_mm_and_pd(ok, _mm_mul_pd(v, v_scale))));
+        const int bits = _mm_movemask_pd(ok);
+        valid[x] = bits & 1;
+        valid[x + 1] = (bits >> 1) & 1;
+      }
     }
+    for (; x < width; ++x) finish(x);
   }
 
   // Noise-model measurement of one sample: triangulated from a noisy decoded column; NaN = none.
@@ -541,6 +606,7 @@ class StripRenderer {
   RTCIntersectContext shadow_context_;
   std::vector<HitInstance> hit_instances_;
   std::vector<Sample> samples_;  // [sample][row in strip][x]
+  std::vector<double> row_z_, row_a_;  // measure_row's per-row scratch
 };
 
 // Drops pixels on depth edges at random (noise on), rows [y0, y1). Reads only ideal depth, which
