@@ -1,6 +1,7 @@
 // Sensor speed: camera (primary) and projector-shadow rays per second, single-ray calls against
 // 4x4 packets and 64-ray streams in the same run, on one and two threads; whole-frame time; the
-// cost of re-committing poses after a re-pile.
+// cost of re-committing poses after a re-pile. Times are wall clock (UseRealTime); the CPU column
+// is the whole process's CPU time (MeasureProcessCPUTime), so it counts every worker thread.
 //
 // The scene is a 30-part "pile" for timing only: 3 instanced part meshes at random, NON-PHYSICAL
 // poses (parts interpenetrate) stacked over a floor, seen at 640x480 from 350 mm. datasets/ makes
@@ -230,7 +231,7 @@ void BM_PrimaryRays(benchmark::State& state) {
   state.SetLabel(mode_name(mode));
 }
 BENCHMARK(BM_PrimaryRays)->ArgsProduct({{kSingle, kPacket16, kStream64}, {1, 2}})->ArgNames({"mode", "threads"})
-    ->UseRealTime()->Unit(benchmark::kMillisecond);
+    ->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 void BM_ShadowRays(benchmark::State& state) {
   const Fixture& f = fixture();
@@ -240,7 +241,7 @@ void BM_ShadowRays(benchmark::State& state) {
   state.SetLabel(mode_name(mode));
 }
 BENCHMARK(BM_ShadowRays)->ArgsProduct({{kSingle, kPacket16, kStream64}, {1, 2}})->ArgNames({"mode", "threads"})
-    ->UseRealTime()->Unit(benchmark::kMillisecond);
+    ->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 // Packet/stream against single rays measured back to back in each iteration, so the ratio holds
 // even when the machine's load changes during the run.
@@ -273,7 +274,7 @@ void BM_PacketOverSingleRatio(benchmark::State& state) {
   const double total_rays = kWidth * kHeight + static_cast<double>(f.shadow_origin.size());
   state.counters["primary_plus_shadow_packet16_Mrays"] = total_rays * n / (t[0][kPacket16] + t[1][kPacket16]) * 1e-6;
 }
-BENCHMARK(BM_PacketOverSingleRatio)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PacketOverSingleRatio)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 // The whole sensor: camera + shadow packets, noise model, edge effects, 16-bit quantisation.
 void BM_Frame(benchmark::State& state) {
@@ -293,8 +294,8 @@ void BM_Frame(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(state.range(1) == 0 ? "noise_model" : state.range(1) == 1 ? "gray_code" : "gray_code_phase_shift");
 }
-BENCHMARK(BM_Frame)->ArgsProduct({{1, 2}, {0}})->ArgNames({"threads", "pattern"})->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Frame)->Args({2, 2})->ArgNames({"threads", "pattern"})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame)->ArgsProduct({{1, 2}, {0}})->ArgNames({"threads", "pattern"})->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame)->Args({2, 2})->ArgNames({"threads", "pattern"})->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 // Re-piling: new poses for the same 31 instances = re-commit the top-level scene only.
 void BM_RecommitPoses(benchmark::State& state) {

@@ -203,15 +203,7 @@ class StripRenderer {
     for (int row = 0; row < rows; ++row) {
       const int y = y0 + row;
       const Sample* centre = &samples_[static_cast<std::size_t>(row) * s_.width];
-      for (int x = 0; x < s_.width; ++x)
-        if (centre[x].hit) {
-          ++hits;
-          if (centre[x].backface) {
-            ++backfaces;
-            backface_instance = centre[x].id;
-          }
-        }
-      write_ground_truth_row(y, centre);
+      write_ground_truth_row(y, centre, hits, backfaces, backface_instance);
       if (s_.fast_path) {
         measure_row(y, centre);
       } else {
@@ -382,17 +374,24 @@ class StripRenderer {
   }
 
   // Ground truth of one row from the pixel centres: ideal depth, instance id, camera-frame normal.
-  void write_ground_truth_row(int y, const Sample* centre) {
+  // Also counts hits and back-face hits (for the camera-inside-an-object check).
+  void write_ground_truth_row(int y, const Sample* centre, long& hits, long& backfaces, int& backface_instance) {
     float* ideal = &frame_.ideal_depth_mm(0, y);
     std::uint16_t* id = &frame_.instance_id(0, y);
     Eigen::Vector3f* normal = &frame_.normal(0, y);
     const Eigen::Matrix3f rt = s_.camera_rotation.transpose();
+    long row_hits = 0, row_backfaces = 0;
     for (int x = 0; x < s_.width; ++x) {
       const Sample& c = centre[x];
       ideal[x] = c.hit ? c.z : 0.0f;
       id[x] = c.hit ? c.id : 0;
       normal[x] = c.hit ? Eigen::Vector3f(rt * c.normal_world) : Eigen::Vector3f::Zero();
+      row_hits += c.hit;
+      row_backfaces += c.hit & c.backface;
+      if (c.hit & c.backface) backface_instance = c.id;
     }
+    hits += row_hits;
+    backfaces += row_backfaces;
   }
 
   // The default model for one row (noise model, one sample per pixel), in two passes: the random
@@ -618,19 +617,27 @@ void drop_edge_pixels(const Setup& s, Frame& frame, int y0, int y1) {
   const Image<float>& ideal = frame.ideal_depth_mm;
   const float threshold = static_cast<float>(config.edge_threshold_mm);
   const int width = s.width;
-  auto jump = [threshold](float here, float there) { return there == 0.0f || std::abs(there - here) > threshold; };
+  // A neighbour is across an edge when it saw nothing or its ideal depth jumps by more than the threshold.
+  auto jump = [threshold](float here, float there) { return (there == 0.0f) | (std::abs(there - here) > threshold); };
+  std::vector<std::uint8_t> edge(static_cast<std::size_t>(width));
   for (int y = y0; y < y1; ++y) {
     const float* row = &ideal(0, y);
-    const float* up = y > 0 ? &ideal(0, y - 1) : nullptr;
-    const float* down = y + 1 < s.height ? &ideal(0, y + 1) : nullptr;
+    // Missing rows above / below (image border) compare with the row itself: never a jump.
+    const float* up = y > 0 ? &ideal(0, y - 1) : row;
+    const float* down = y + 1 < s.height ? &ideal(0, y + 1) : row;
     std::uint8_t* valid = &frame.valid(0, y);
     float* depth = &frame.depth_mm(0, y);
-    for (int x = 0; x < width; ++x) {
-      if (!valid[x]) continue;
+    // Branch-free mask over the row (vectorised), then the few candidate pixels draw their numbers.
+    auto mark = [&](int x, float left, float right) {
       const float here = row[x];
-      const bool edge = (x > 0 && jump(here, row[x - 1])) || (x + 1 < width && jump(here, row[x + 1])) ||
-                        (up && jump(here, up[x])) || (down && jump(here, down[x]));
-      if (!edge) continue;
+      edge[x] = static_cast<std::uint8_t>((valid[x] != 0) & (jump(here, left) | jump(here, right) |
+                                                              jump(here, up[x]) | jump(here, down[x])));
+    };
+    for (int x = 1; x + 1 < width; ++x) mark(x, row[x - 1], row[x + 1]);
+    mark(0, row[0], width > 1 ? row[1] : row[0]);  // the image border is no jump
+    if (width > 1) mark(width - 1, row[width - 2], row[width - 1]);
+    for (int x = 0; x < width; ++x) {
+      if (!edge[x]) continue;
       const std::uint64_t bits = sample_bits(s.dropout_key, static_cast<std::uint64_t>(y) * width + x, 1, 0);
       if (static_cast<double>(bits >> 11) * 0x1.0p-53 < dropout) {  // uniform in [0, 1)
         depth[x] = 0.0f;

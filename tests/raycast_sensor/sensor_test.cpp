@@ -268,6 +268,42 @@ TEST(Sensor, SameSeedSameFrameWhateverTheThreadCount) {
   expect_same_frame(pattern_one, sensor.render(config, 5));
 }
 
+TEST(Sensor, DefaultModelIsTheSameForAnyThreadCount) {
+  // The default config (one sample per pixel, noise model) takes the per-row fast path.
+  const Sensor sensor(pile_scene());
+  SensorConfig config;
+  config.threads = 1;
+  const Frame one = sensor.render(config, 31);
+  for (int threads : {2, 3, 7}) {
+    config.threads = threads;
+    const Frame many = sensor.render(config, 31);
+    expect_same_frame(one, many);
+    EXPECT_TRUE(one.normal == many.normal) << threads << " threads";
+  }
+  long valid = 0;
+  for (auto v : one.valid.pixels()) valid += v;
+  EXPECT_GT(valid, 200000);
+}
+
+TEST(Sensor, RowTailMatchesTheVectorLoop) {
+  // The per-row model runs two pixels at a time with a scalar tail: with noise off (pixel results
+  // independent of the image width) an odd width's last column equals the same column of a wider image.
+  SensorConfig config = ideal_config();
+  config.quantisation = Quantisation::depth16;  // the vectorised quantisation
+  config.camera.width = 641;
+  const Frame odd = render(pile_scene(), config, 3);
+  config.camera.width = 642;
+  const Frame even = render(pile_scene(), config, 3);
+  long compared = 0;
+  for (int y = 0; y < config.camera.height; ++y)
+    for (int x = 636; x < 641; ++x) {
+      ASSERT_EQ(odd.valid(x, y), even.valid(x, y)) << x << "," << y;
+      ASSERT_EQ(odd.depth_mm(x, y), even.depth_mm(x, y)) << x << "," << y;
+      compared += odd.valid(x, y);
+    }
+  EXPECT_GT(compared, 1000);
+}
+
 TEST(Sensor, SensorsRenderConcurrently) {
   // One Embree device is shared by every Sensor in the process: concurrent use must be safe.
   SensorConfig config;
