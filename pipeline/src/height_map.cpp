@@ -71,14 +71,57 @@ float kth_smallest(std::span<const float> values, std::size_t k, std::vector<std
   return v;
 }
 
+std::uint32_t float_bits(float v) {
+  std::uint32_t u;
+  std::memcpy(&u, &v, 4);
+  return u;
+}
+
+// kth_smallest's second level, given the first level's histogram `high` of `values`. The low
+// histogram of the last first-level bin is kept in `count` (bin `*count_bin`): selections that
+// fall into the same bin (the floor's median and percentile, typically) reuse it.
+float kth_smallest_given_high(std::span<const float> values, std::size_t k, const std::vector<std::uint32_t>& high,
+                              std::vector<std::uint32_t>& count, std::int64_t* count_bin) {
+  std::uint32_t h = 0;
+  for (std::size_t seen = 0;; ++h) {
+    if (seen + high[h] > k) {
+      k -= seen;
+      break;
+    }
+    seen += high[h];
+  }
+  if (*count_bin != static_cast<std::int64_t>(h)) {
+    count.assign(1 << 16, 0);
+    for (float v : values) {
+      const std::uint32_t u = float_bits(v);
+      if ((u >> 16) == h) ++count[u & 0xffff];
+    }
+    *count_bin = h;
+  }
+  std::uint32_t l = 0;
+  for (std::size_t seen = 0;; ++l) {
+    if (seen + count[l] > k) break;
+    seen += count[l];
+  }
+  const std::uint32_t u = (h << 16) | l;
+  float v;
+  std::memcpy(&v, &u, 4);
+  return v;
+}
+
+// The smallest float t with (double)t >= x, so that for any float z, z < x exactly when z < t.
+float float_ceiling(double x) {
+  float t = static_cast<float>(x);
+  if (static_cast<double>(t) < x) return std::nextafter(t, std::numeric_limits<float>::infinity());
+  const float below = std::nextafter(t, -std::numeric_limits<float>::infinity());
+  return static_cast<double>(below) >= x ? below : t;
+}
+
 float kth_smallest(const std::vector<float>& values, std::size_t k) {
   std::vector<std::uint32_t> count;
   return kth_smallest(std::span<const float>(values), k, count);
 }
 
-double percentile(std::span<const float> values, double p, std::vector<std::uint32_t>& count) {
-  return kth_smallest(values, static_cast<std::size_t>(std::llround(p / 100.0 * (values.size() - 1))), count);
-}
 
 }  // namespace
 
@@ -122,18 +165,34 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
   if (valid.empty()) throw Error("depth", "no valid pixel: every depth value is 0, NaN or negative");
   if (!(config.reference_band_mm >= 0) || !std::isfinite(config.reference_band_mm))
     throw Error("height_map.reference_band_mm", "must be a non-negative number of mm");
-  std::vector<std::uint32_t>& hist = scratch.histogram;
-  const double far = percentile(valid, config.reference_percentile, hist);
-  map.median_depth_mm = kth_smallest(valid, (valid.size() - 1) / 2, hist);
+  // All three order statistics select from the same values: the first radix level is counted
+  // once, and the band's median is the overall rank just past the values below the band (the
+  // band is a contiguous range of the sorted values), which equals the median of its copy.
+  std::vector<std::uint32_t>& high = scratch.histogram;
+  high.assign(1 << 16, 0);
+  for (float v : valid) ++high[float_bits(v) >> 16];
+  std::vector<std::uint32_t>& low = scratch.band_histogram;
+  std::int64_t low_bin = -1;
+  auto select = [&](std::size_t k) { return kth_smallest_given_high(valid, k, high, low, &low_bin); };
+  const double far = select(static_cast<std::size_t>(
+      std::llround(config.reference_percentile / 100.0 * (valid.size() - 1))));
+  map.median_depth_mm = select((valid.size() - 1) / 2);
   if (config.reference_depth_mm > 0) {
     map.reference_depth_mm = config.reference_depth_mm;
+  } else if (config.reference_band_mm > 0) {
+    // Band: far - band_mm <= z <= far, compared in double as ever; as floats (exact: far is one
+    // of the values, and lo_f is lo rounded up to a float) the count vectorises.
+    const float lo_f = float_ceiling(far - config.reference_band_mm);
+    const float far_f = static_cast<float>(far);
+    std::uint32_t below_count = 0, inside_count = 0;
+    for (float z : valid) {
+      below_count += z < lo_f ? 1u : 0u;
+      inside_count += (z <= far_f) & (z >= lo_f) ? 1u : 0u;
+    }
+    const std::size_t below = below_count, inside = inside_count;
+    map.reference_depth_mm = inside == 0 ? far : select(below + (inside - 1) / 2);
   } else {
-    std::vector<float>& band = scratch.band;
-    band.clear();
-    if (config.reference_band_mm > 0)
-      for (float z : valid)
-        if (z <= far && z >= far - config.reference_band_mm) band.push_back(z);
-    map.reference_depth_mm = band.empty() ? far : kth_smallest(std::span<const float>(band), (band.size() - 1) / 2, hist);
+    map.reference_depth_mm = far;
   }
   map.height.resize(depth_mm.width(), depth_mm.height());
   map.valid.resize(depth_mm.width(), depth_mm.height());
@@ -142,15 +201,12 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
   const float* d = depth_mm.data();
   float* height = map.height.data();
   std::uint8_t* ok = map.valid.data();
-  int valid_count = 0;
   // Every pixel written: heights of invalid pixels are 0, as a freshly reset map has them.
-  for (std::size_t k = 0; k < n; ++k) {
-    const float z = d[k];
-    const bool v = (z > 0.0f) & (z < std::numeric_limits<float>::infinity());
-    height[k] = v ? z_ref - z : 0.0f;
-    ok[k] = v ? 1 : 0;
-    valid_count += v;
-  }
+  // Two loops of one output type each, so that both vectorise.
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  for (std::size_t k = 0; k < n; ++k) ok[k] = (d[k] > 0.0f) & (d[k] < inf) ? 1 : 0;
+  for (std::size_t k = 0; k < n; ++k) height[k] = (d[k] > 0.0f) & (d[k] < inf) ? z_ref - d[k] : 0.0f;
+  const int valid_count = static_cast<int>(count);  // collect_valid counted the same test
   map.valid_count = valid_count;
 }
 

@@ -37,8 +37,8 @@ HeightMap make_height_map(const Image<float>& depth_mm, const HeightMapConfig& c
 
 // Scratch buffers of make_height_map, kept between frames so that a steady state allocates nothing.
 struct HeightMapScratch {
-  std::vector<float> valid_depths, band;
-  std::vector<std::uint32_t> histogram;
+  std::vector<float> valid_depths;
+  std::vector<std::uint32_t> histogram, band_histogram;
 };
 
 // The same map as make_height_map(depth_mm, config), written into `map`, whose buffers (and
