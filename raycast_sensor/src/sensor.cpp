@@ -93,6 +93,7 @@ struct Setup {
   // Camera-frame ray directions (x, y, 1) are separable: per-sample column and row tables, float
   // for the rays and double for triangulation ([sample * width + x], [sample * height + y]).
   std::vector<float> ray_dx = {}, ray_dy = {};
+  int ray_stride = 0;  // ray_dx row length: width padded to a multiple of 4, padding = last column
   std::vector<double> dir_x = {}, dir_y = {};
   // r0 . d and r2 . d of the camera direction d = (dx, dy, 1) are affine in dx and dy.
   double inv_fxp = 0;
@@ -122,26 +123,44 @@ struct Sample {
 
 // A standard normal deviate from 64 random bits, by inverting the normal CDF (Acklam's rational
 // approximation, relative error < 1.2e-9): several times cheaper than Box-Muller's log/sqrt/cos.
-inline double standard_normal(std::uint64_t bits) {
-  static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
-                                 1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
-  static constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                                 6.680131188771972e+01, -1.328068155288572e+01};
-  static constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                                 -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
-  static constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
-                                 3.754408661907416e+00};
-  const double p = (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
-  constexpr double low = 0.02425;
-  if (p < low || p > 1.0 - low) {
-    const double q = std::sqrt(-2.0 * std::log(p < low ? p : 1.0 - p));
-    const double x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
-                     ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
-    return p < low ? x : -x;
-  }
+namespace acklam {
+constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                        1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                        6.680131188771972e+01, -1.328068155288572e+01};
+constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                        -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                        3.754408661907416e+00};
+constexpr double low = 0.02425;  // p < low or p > 1 - low: the tails
+
+inline double uniform_open(std::uint64_t bits) { return (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
+inline bool in_tail(double p) { return p < low || p > 1.0 - low; }
+inline double tail(double p) {
+  const double q = std::sqrt(-2.0 * std::log(p < low ? p : 1.0 - p));
+  const double x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+                   ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  return p < low ? x : -x;
+}
+inline double central(double p) {
   const double q = p - 0.5, r = q * q;
   return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+}
+// central() on two values with SSE2: the same operations in the same order, so the same bits.
+inline __m128d central(__m128d p) {
+  const __m128d q = _mm_sub_pd(p, _mm_set1_pd(0.5)), r = _mm_mul_pd(q, q);
+  __m128d n = _mm_set1_pd(a[0]), m = _mm_set1_pd(b[0]);
+  for (int i = 1; i < 6; ++i) n = _mm_add_pd(_mm_mul_pd(n, r), _mm_set1_pd(a[i]));
+  for (int i = 1; i < 5; ++i) m = _mm_add_pd(_mm_mul_pd(m, r), _mm_set1_pd(b[i]));
+  m = _mm_add_pd(_mm_mul_pd(m, r), _mm_set1_pd(1.0));
+  return _mm_div_pd(_mm_mul_pd(n, q), m);
+}
+}  // namespace acklam
+
+inline double standard_normal(std::uint64_t bits) {
+  const double p = acklam::uniform_open(bits);
+  return acklam::in_tail(p) ? acklam::tail(p) : acklam::central(p);
 }
 inline double standard_normal(CounterRng& rng) { return standard_normal(rng.next_u64()); }
 
@@ -184,12 +203,28 @@ class StripRenderer {
       : s_(setup), scene_(scene), frame_(frame),
         strip_pixels_(static_cast<std::size_t>(kBlock) * setup.width),
         samples_(static_cast<std::size_t>(setup.sample_count) * strip_pixels_),
-        row_z_(setup.width), row_a_(setup.width) {
+        row_z_(setup.width), row_a_(setup.width), row_p_(setup.width), row_c_(setup.width), row_u_(setup.width) {
     rtcInitIntersectContext(&context_);
     context_.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring pixels: coherent packets
     // Debian's Embree 3.13.5 hangs in rtcOccluded16 with the COHERENT flag on an instanced scene
     // (reproduced here): shadow packets use the default (incoherent) context.
     rtcInitIntersectContext(&shadow_context_);
+    // The packet fields that stay the same for every packet (Embree reads but never writes them).
+    for (int lane = 0; lane < kPacket; ++lane) {
+      rays_.ray.org_x[lane] = setup.camera_centre.x();
+      rays_.ray.org_y[lane] = setup.camera_centre.y();
+      rays_.ray.org_z[lane] = setup.camera_centre.z();
+      rays_.ray.tnear[lane] = 0.0f;
+      rays_.ray.time[lane] = 0.0f;
+      rays_.ray.mask[lane] = 0xffffffffu;
+      rays_.ray.id[lane] = lane;
+      rays_.ray.flags[lane] = 0;
+      shadow_.tnear[lane] = 0.0f;
+      shadow_.time[lane] = 0.0f;
+      shadow_.mask[lane] = 0xffffffffu;
+      shadow_.id[lane] = lane;
+      shadow_.flags[lane] = 0;
+    }
     // One flat record per instance: no mesh indirection per hit.
     hit_instances_.reserve(instances.size());
     for (const InstanceData& instance : instances)
@@ -224,31 +259,33 @@ class StripRenderer {
 
   // One camera ray per pixel of the block at sub-pixel offset `sample`, then the shadow rays.
   void trace(int x0, int y0, int sample) {
-    alignas(64) RTCRayHit16 rays;
+    // Origins, tnear, time, mask, id and flags were set once (Embree does not write them).
+    RTCRayHit16& rays = rays_;
     alignas(64) int active[kPacket];
-    const float* dx = &s_.ray_dx[static_cast<std::size_t>(sample) * s_.width];
+    const float* dx = &s_.ray_dx[static_cast<std::size_t>(sample) * s_.ray_stride];
     const float* dy = &s_.ray_dy[static_cast<std::size_t>(sample) * s_.height];
     const Eigen::Matrix3f& r = s_.camera_rotation;
-    for (int lane = 0; lane < kPacket; ++lane) {
-      const int x = x0 + lane % kBlock, y = y0 + lane / kBlock;
-      const bool inside = x < s_.width && y < s_.height;
-      active[lane] = inside ? -1 : 0;
-      // Outside lanes take the nearest inside pixel's ray: finite values, no table overrun.
-      const float cx = dx[std::min(x, s_.width - 1)], cy = dy[std::min(y, s_.height - 1)];
-      rays.ray.org_x[lane] = s_.camera_centre.x();
-      rays.ray.org_y[lane] = s_.camera_centre.y();
-      rays.ray.org_z[lane] = s_.camera_centre.z();
-      rays.ray.dir_x[lane] = r(0, 0) * cx + r(0, 1) * cy + r(0, 2);
-      rays.ray.dir_y[lane] = r(1, 0) * cx + r(1, 1) * cy + r(1, 2);
-      rays.ray.dir_z[lane] = r(2, 0) * cx + r(2, 1) * cy + r(2, 2);
-      rays.ray.tnear[lane] = 0.0f;
-      rays.ray.tfar[lane] = std::numeric_limits<float>::infinity();
-      rays.ray.time[lane] = 0.0f;
-      rays.ray.mask[lane] = 0xffffffffu;
-      rays.ray.id[lane] = lane;
-      rays.ray.flags[lane] = 0;
-      rays.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-      rays.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+    // SSE2, one block row (4 lanes) at a time; the padded column table is readable up to x0 + 3,
+    // and rows below the image repeat the last row (outside lanes get finite, inactive rays).
+    const __m128 column = _mm_loadu_ps(&dx[x0]);
+    const __m128i lane_x = _mm_add_epi32(_mm_set1_epi32(x0), _mm_setr_epi32(0, 1, 2, 3));
+    const __m128i x_inside = _mm_cmplt_epi32(lane_x, _mm_set1_epi32(s_.width));
+    const __m128 infinity = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    const __m128i invalid_id = _mm_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID));
+    for (int row = 0; row < kBlock; ++row) {
+      const int y = y0 + row, lane = row * kBlock;
+      const __m128 cy = _mm_set1_ps(dy[std::min(y, s_.height - 1)]);
+      auto direction = [&](int i) {
+        return _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(r(i, 0)), column), _mm_mul_ps(_mm_set1_ps(r(i, 1)), cy)),
+                          _mm_set1_ps(r(i, 2)));
+      };
+      _mm_store_ps(&rays.ray.dir_x[lane], direction(0));
+      _mm_store_ps(&rays.ray.dir_y[lane], direction(1));
+      _mm_store_ps(&rays.ray.dir_z[lane], direction(2));
+      _mm_store_ps(&rays.ray.tfar[lane], infinity);
+      _mm_store_si128(reinterpret_cast<__m128i*>(&rays.hit.geomID[lane]), invalid_id);
+      _mm_store_si128(reinterpret_cast<__m128i*>(&rays.hit.instID[0][lane]), invalid_id);
+      _mm_store_si128(reinterpret_cast<__m128i*>(&active[lane]), y < s_.height ? x_inside : _mm_setzero_si128());
     }
     rtcIntersect16(active, scene_, &context_, &rays);
 
@@ -269,7 +306,7 @@ class StripRenderer {
       nx[lane] = n.x(), ny[lane] = n.y(), nz[lane] = n.z();
       t[lane] = hit[lane] ? rays.ray.tfar[lane] : 0.0f;
     }
-    alignas(64) RTCRay16 shadow;
+    RTCRay16& shadow = shadow_;  // tnear, time, mask, id and flags were set once
     alignas(64) int shadow_active[kPacket];
     alignas(64) float cos_camera[kPacket], cos_projector[kPacket], u_projector[kPacket];
     alignas(64) int backface[kPacket];
@@ -331,15 +368,8 @@ class StripRenderer {
       _mm_store_ps(&shadow.dir_x[lane], _mm_and_ps(lightable, lx));
       _mm_store_ps(&shadow.dir_y[lane], _mm_and_ps(lightable, ly));
       _mm_store_ps(&shadow.dir_z[lane], select(lightable, lz, one));
-      _mm_store_ps(&shadow.tnear[lane], zero);
       _mm_store_ps(&shadow.tfar[lane], select(lightable, distance, minus_infinity));
-      _mm_store_ps(&shadow.time[lane], zero);
       any_shadow |= _mm_movemask_ps(lightable);
-    }
-    for (int lane = 0; lane < kPacket; ++lane) {
-      shadow.mask[lane] = 0xffffffffu;
-      shadow.id[lane] = lane;
-      shadow.flags[lane] = 0;
     }
     if (any_shadow) rtcOccluded16(shadow_active, scene_, &shadow_context_, &shadow);
     for (int lane = 0; lane < kPacket; ++lane) {
@@ -404,19 +434,46 @@ class StripRenderer {
     const double grazing = s_.config.noise.grazing_exponent;
     const bool noisy = s_.sigma_px > 0;
     const std::uint64_t row_index = static_cast<std::uint64_t>(y) * width;
-    // Pass 1: z = ideal depth of measurable pixels (NaN otherwise); a = the noisy decoded column's
-    // slope (u' - cxp) / fxp.
+    // Pass 1 (scalar: 64-bit hashing): z = ideal depth of measurable pixels (NaN otherwise), and
+    // for the noise the uniform draw p, the incidence factor and the projector column.
+    double* p_row = row_p_.data();
+    double* c_row = row_c_.data();
+    double* u_row = row_u_.data();
     for (int x = 0; x < width; ++x) {
       const Sample& s = centre[x];
       const bool m = measurable(s);
       z_row[x] = m ? s.z : std::numeric_limits<double>::quiet_NaN();
-      a_row[x] = 0.0;
-      if (m && noisy) {
-        // Decoding error in projector columns, larger at grazing view (the stripe image is compressed).
-        const double cos_camera = std::max(s.cos_camera, 1e-3f);
-        const double sigma = s_.sigma_px / (grazing == 1.0 ? cos_camera : std::pow(cos_camera, grazing));
-        const double g = standard_normal(sample_bits(s_.decoding_key, row_index + x, 1, 0));
-        a_row[x] = (s.u_projector + sigma * g - s_.cxp) * s_.inv_fxp;
+      if (!noisy) continue;
+      // Decoding error in projector columns, larger at grazing view (the stripe image is compressed).
+      const double cos_camera = std::max(s.cos_camera, 1e-3f);
+      c_row[x] = m ? (grazing == 1.0 ? cos_camera : std::pow(cos_camera, grazing)) : 1.0;
+      p_row[x] = m ? acklam::uniform_open(sample_bits(s_.decoding_key, row_index + x, 1, 0)) : 0.5;
+      u_row[x] = m ? s.u_projector : s_.cxp;
+    }
+    // Pass 1b (SSE2, two pixels at a time; a lane in the normal's tails takes the scalar branch):
+    // a = slope (u' - cxp) / fxp of the noisy decoded column u' = u + sigma g.
+    if (noisy) {
+      const __m128d sigma_px = _mm_set1_pd(s_.sigma_px), cxp = _mm_set1_pd(s_.cxp), inv_fxp = _mm_set1_pd(s_.inv_fxp);
+      const __m128d low = _mm_set1_pd(acklam::low), high = _mm_set1_pd(1.0 - acklam::low);
+      int x = 0;
+      for (; x + 2 <= width; x += 2) {
+        const __m128d p = _mm_loadu_pd(&p_row[x]);
+        __m128d g = acklam::central(p);
+        if (_mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(p, low), _mm_cmpgt_pd(p, high)))) {
+          alignas(16) double lanes[2];
+          _mm_store_pd(lanes, g);
+          for (int k = 0; k < 2; ++k)
+            if (acklam::in_tail(p_row[x + k])) lanes[k] = acklam::tail(p_row[x + k]);
+          g = _mm_load_pd(lanes);
+        }
+        const __m128d sigma = _mm_div_pd(sigma_px, _mm_loadu_pd(&c_row[x]));
+        const __m128d u = _mm_add_pd(_mm_loadu_pd(&u_row[x]), _mm_mul_pd(sigma, g));
+        _mm_storeu_pd(&a_row[x], _mm_mul_pd(_mm_sub_pd(u, cxp), inv_fxp));
+      }
+      for (; x < width; ++x) {
+        const double p = p_row[x];
+        const double g = acklam::in_tail(p) ? acklam::tail(p) : acklam::central(p);
+        a_row[x] = (u_row[x] + s_.sigma_px / c_row[x] * g - s_.cxp) * s_.inv_fxp;
       }
     }
     // Pass 2: triangulate (the plane of column u', normal r0 - a r2, meets the ray d = (dx, dy, 1);
@@ -603,9 +660,11 @@ class StripRenderer {
   std::size_t strip_pixels_;  // kBlock rows of the image
   RTCIntersectContext context_;
   RTCIntersectContext shadow_context_;
+  alignas(64) RTCRayHit16 rays_;  // camera packet (64-byte aligned, as Embree requires)
+  alignas(64) RTCRay16 shadow_;   // shadow packet
   std::vector<HitInstance> hit_instances_;
   std::vector<Sample> samples_;  // [sample][row in strip][x]
-  std::vector<double> row_z_, row_a_;  // measure_row's per-row scratch
+  std::vector<double> row_z_, row_a_, row_p_, row_c_, row_u_;  // measure_row's per-row scratch
 };
 
 // Drops pixels on depth edges at random (noise on), rows [y0, y1). Reads only ideal depth, which
@@ -708,8 +767,9 @@ Setup make_setup(const SensorConfig& config, std::uint64_t seed) {
   const double period = config.pattern.phase_period_px;
   s.phase_attenuation = std::exp(-2.0 * kPi * kPi * config.pattern.blur_px * config.pattern.blur_px / (period * period));
   const CameraIntrinsics& cam = config.camera;
-  s.ray_dx.resize(static_cast<std::size_t>(s.sample_count) * s.width);
-  s.dir_x.resize(s.ray_dx.size());
+  s.ray_stride = (s.width + 3) / 4 * 4;
+  s.ray_dx.resize(static_cast<std::size_t>(s.sample_count) * s.ray_stride);
+  s.dir_x.resize(static_cast<std::size_t>(s.sample_count) * s.width);
   s.ray_dy.resize(static_cast<std::size_t>(s.sample_count) * s.height);
   s.dir_y.resize(s.ray_dy.size());
   for (int sample = 0; sample < s.sample_count; ++sample) {
@@ -717,8 +777,10 @@ Setup make_setup(const SensorConfig& config, std::uint64_t seed) {
     for (int x = 0; x < s.width; ++x) {
       const double dx = (x + offset.x() - cam.cx) / cam.fx;
       s.dir_x[static_cast<std::size_t>(sample) * s.width + x] = dx;
-      s.ray_dx[static_cast<std::size_t>(sample) * s.width + x] = static_cast<float>(dx);
+      s.ray_dx[static_cast<std::size_t>(sample) * s.ray_stride + x] = static_cast<float>(dx);
     }
+    for (int x = s.width; x < s.ray_stride; ++x)
+      s.ray_dx[static_cast<std::size_t>(sample) * s.ray_stride + x] = s.ray_dx[static_cast<std::size_t>(sample) * s.ray_stride + s.width - 1];
     for (int y = 0; y < s.height; ++y) {
       const double dy = (y + offset.y() - cam.cy) / cam.fy;
       s.dir_y[static_cast<std::size_t>(sample) * s.height + y] = dy;
