@@ -156,6 +156,7 @@ struct GraspabilityEvaluator::Worker {
   std::vector<Peak> peaks;              // reused across candidates
   std::vector<int> span_x0, span_x1;    // per roi row: where f can be read
   std::vector<std::uint8_t> need_row;   // per roi row: the horizontal pass is read there
+  std::vector<std::uint8_t> padded_row; // one roi row with zeros either side
 };
 
 GraspabilityEvaluator::GraspabilityEvaluator(const GripperModel& gripper, Size image_size,
@@ -166,6 +167,17 @@ GraspabilityEvaluator::GraspabilityEvaluator(const GripperModel& gripper, Size i
   if (gripper.orientations() < 1) throw Error("gripper", "model has no orientation");
   const kernels::Kernel& kernel = kernels::find_kernel(config.kernel);
   gaussian_weights_ = gaussian_weights(config.gaussian_sigma_px);
+  // Sums of every pattern of taps, each added in tap order from 0.0f (the horizontal pass's
+  // order), when the table is small (up to 2^13 floats: sigma up to 2 px).
+  if (gaussian_weights_.size() <= 13) {
+    const std::size_t taps = gaussian_weights_.size();
+    pattern_sums_.assign(std::size_t{1} << taps, 0.0f);
+    for (std::size_t p = 0; p < pattern_sums_.size(); ++p) {
+      float sum = 0.0f;
+      for (std::size_t j = 0; j < taps; ++j) sum += gaussian_weights_[j] * static_cast<float>((p >> j) & 1);
+      pattern_sums_[p] = sum;
+    }
+  }
   kernels::KernelOptions options;
   options.threads = config.kernel_threads;
   for (int t = 0; t < config.threads; ++t) {
@@ -238,6 +250,7 @@ void GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& map, const 
   w.span_x0.resize(roi.height);
   w.span_x1.resize(roi.height);
   w.need_row.resize(roi.height);
+  w.padded_row.resize(static_cast<std::size_t>(roi.width) + 2 * gr);
   for (int i = 0; i < gripper_.orientations(); ++i) {
     // eq. 12: G_i = g * (T_i >= t AND NOT C_i >= 1) (multi-finger), g * (T_i >= S_t) (vacuum).
     const std::uint8_t* contact = w.contact[i].data();
@@ -298,10 +311,30 @@ void GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& map, const 
     }
     if (!any_row) continue;
     // Horizontal pass (zero padding: terms outside the image are exact zeros and skipped).
+    // With few taps, a table of every tap pattern's sum (added in tap order from 0, as the loop
+    // below adds them; a term of a 0 pixel is an exact +0 and changes nothing) gives each value.
+    const bool by_table = !pattern_sums_.empty();
     for (int y = nonzero.y; y < nonzero.bottom(); ++y) {
       if (!w.need_row[y]) continue;
       const std::uint8_t* b = bin + static_cast<std::size_t>(y) * roi.width;
       float* dst = w.rows.row(y);
+      if (by_table) {
+        // The row with gr zeros either side, so every window reads inside it.
+        std::uint8_t* padded = w.padded_row.data();
+        std::fill(padded, padded + gr, 0);
+        std::copy(b, b + roi.width, padded + gr);
+        std::fill(padded + gr + roi.width, padded + 2 * gr + roi.width, 0);
+        // Bit j of p = pixel x - gr + j, i.e. padded[x + j].
+        std::uint32_t p = 0;
+        for (int j = 0; j < 2 * gr; ++j) p |= static_cast<std::uint32_t>(padded[cx0 + j]) << j;
+        const float* sums = pattern_sums_.data();
+        for (int x = cx0; x < cx1; ++x) {
+          p |= static_cast<std::uint32_t>(padded[x + 2 * gr]) << (2 * gr);
+          dst[x] = sums[p];
+          p >>= 1;
+        }
+        continue;
+      }
       std::fill(dst + cx0, dst + cx1, 0.0f);
       for (int k = -gr; k <= gr; ++k) {
         const float wk = wt[k + gr];

@@ -94,6 +94,7 @@ class GraspabilityEvaluator {
   Size size_;
   GraspabilityConfig config_;
   std::vector<float> gaussian_weights_;
+  std::vector<float> pattern_sums_;  // horizontal Gaussian sums by tap pattern (empty: too many taps)
   std::vector<std::unique_ptr<Worker>> workers_;
 };
 
