@@ -345,14 +345,26 @@ void GraspabilityEvaluator::evaluate_one(Worker& w, const HeightMap& map, const 
     for (int y = written.y; y < written.bottom(); ++y) {
       const int a = w.span_x0[y], e = w.span_x1[y];
       if (a >= e) continue;
-      // Vertical pass on this row's span.
+      // Vertical pass on this row's span: each value from 0.0f, terms added in k order, kept in
+      // registers over 8-pixel blocks (the same operations as accumulating row by row in memory).
       float* s = w.smoothed.row(y);
-      std::fill(s + a, s + e, 0.0f);
       const int k0 = std::max(-gr, nonzero.y - y), k1 = std::min(gr, nonzero.bottom() - 1 - y);
-      for (int k = k0; k <= k1; ++k) {
-        const float wk = wt[k + gr];
-        const float* src = w.rows.row(y + k);
-        for (int x = a; x < e; ++x) s[x] += wk * src[x];
+      const float* rows0 = w.rows.data();
+      const std::size_t stride = static_cast<std::size_t>(roi.width);
+      int xb = a;
+      for (; xb + 8 <= e; xb += 8) {
+        float acc[8] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+        for (int k = k0; k <= k1; ++k) {
+          const float wk = wt[k + gr];
+          const float* src = rows0 + static_cast<std::size_t>(y + k) * stride + xb;
+          for (int j = 0; j < 8; ++j) acc[j] += wk * src[j];
+        }
+        for (int j = 0; j < 8; ++j) s[xb + j] = acc[j];
+      }
+      for (; xb < e; ++xb) {
+        float acc = 0.0f;
+        for (int k = k0; k <= k1; ++k) acc += wt[k + gr] * rows0[static_cast<std::size_t>(y + k) * stride + xb];
+        s[xb] = acc;
       }
       // eq. 13-14: f = G where C == 0 (multi-finger) or where the pad is full (vacuum), in the
       // workspace. A row whose largest f lies below best - tol can add no peak.
