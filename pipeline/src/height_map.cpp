@@ -23,18 +23,28 @@ std::vector<float> valid_depths(const Image<float>& depth_mm) {
   return v;
 }
 
-// Compacts the positive finite depths into `out` (sized to the image once), returns how many.
-std::size_t collect_valid(const Image<float>& depth_mm, std::vector<float>& out) {
+// Positive and finite (what a measurement is), tested on the bits: exactly the floats whose
+// pattern lies in [1, 0x7f7fffff] (not +-0, negatives, infinities or NaN). Vectorises.
+inline bool positive_finite_bits(std::uint32_t u) { return u - 1u < 0x7f7fffffu; }
+
+// Compacts the positive finite depths into `out` (sized to the image once), returns how many,
+// and counts the first radix level (high 16 bits) of each into `high` on the way.
+std::size_t collect_valid(const Image<float>& depth_mm, std::vector<float>& out, std::vector<std::uint32_t>& high) {
   const std::size_t n = depth_mm.pixels().size();
   if (out.size() < n) out.resize(n);
+  high.assign((1 << 16) + 1, 0);  // the extra bin counts the invalid values, never selected
   const float* d = depth_mm.data();
   float* o = out.data();
   std::size_t m = 0;
-  // Branch-free: write every value, advance only past valid ones (NaN fails both tests).
+  // Branch-free: write every value, advance only past valid ones.
   for (std::size_t k = 0; k < n; ++k) {
     const float z = d[k];
+    std::uint32_t u;
+    std::memcpy(&u, &z, 4);
+    const bool ok = positive_finite_bits(u);
     o[m] = z;
-    m += (z > 0.0f) & (z < std::numeric_limits<float>::infinity());
+    ++high[ok ? u >> 16 : (1u << 16)];
+    m += ok;
   }
   return m;
 }
@@ -160,7 +170,8 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
     throw Error("--reference-depth", "must be a positive depth in mm (or 0 to estimate it)");
   if (!(config.reference_percentile >= 0 && config.reference_percentile <= 100))
     throw Error("--reference-percentile", "must lie in [0, 100]");
-  const std::size_t count = collect_valid(depth_mm, scratch.valid_depths);
+  std::vector<std::uint32_t>& high = scratch.histogram;
+  const std::size_t count = collect_valid(depth_mm, scratch.valid_depths, high);
   const std::span<const float> valid(scratch.valid_depths.data(), count);
   if (valid.empty()) throw Error("depth", "no valid pixel: every depth value is 0, NaN or negative");
   if (!(config.reference_band_mm >= 0) || !std::isfinite(config.reference_band_mm))
@@ -168,9 +179,6 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
   // All three order statistics select from the same values: the first radix level is counted
   // once, and the band's median is the overall rank just past the values below the band (the
   // band is a contiguous range of the sorted values), which equals the median of its copy.
-  std::vector<std::uint32_t>& high = scratch.histogram;
-  high.assign(1 << 16, 0);
-  for (float v : valid) ++high[float_bits(v) >> 16];
   std::vector<std::uint32_t>& low = scratch.band_histogram;
   std::int64_t low_bin = -1;
   auto select = [&](std::size_t k) { return kth_smallest_given_high(valid, k, high, low, &low_bin); };
@@ -202,10 +210,21 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
   float* height = map.height.data();
   std::uint8_t* ok = map.valid.data();
   // Every pixel written: heights of invalid pixels are 0, as a freshly reset map has them.
-  // Two loops of one output type each, so that both vectorise.
-  constexpr float inf = std::numeric_limits<float>::infinity();
-  for (std::size_t k = 0; k < n; ++k) ok[k] = (d[k] > 0.0f) & (d[k] < inf) ? 1 : 0;
-  for (std::size_t k = 0; k < n; ++k) height[k] = (d[k] > 0.0f) & (d[k] < inf) ? z_ref - d[k] : 0.0f;
+  // Two loops of one output type each, on the bits, so that both vectorise.
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t u;
+    std::memcpy(&u, d + k, 4);
+    ok[k] = positive_finite_bits(u) ? 1 : 0;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t u;
+    std::memcpy(&u, d + k, 4);
+    const float diff = z_ref - d[k];
+    std::uint32_t hu;
+    std::memcpy(&hu, &diff, 4);
+    hu &= positive_finite_bits(u) ? 0xffffffffu : 0u;  // invalid: +0.0f
+    std::memcpy(height + k, &hu, 4);
+  }
   const int valid_count = static_cast<int>(count);  // collect_valid counted the same test
   map.valid_count = valid_count;
 }
