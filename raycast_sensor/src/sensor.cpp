@@ -320,6 +320,8 @@ class StripRenderer {
     const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), minus_half = _mm_set1_ps(-0.5f);
     const __m128 sign_bit = _mm_set1_ps(-0.0f), offset = _mm_set1_ps(kShadowOffsetMm);
     const __m128 minus_infinity = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+    const bool incidence_culls_shadows = s_.config.pattern_mode == PatternMode::noise_model;
+    const __m128 cos_limit = _mm_set1_ps(s_.cos_max_incidence);
     int any_shadow = 0;
     for (int lane = 0; lane < kPacket; lane += 4) {
       const __m128 dx = _mm_load_ps(&rays.ray.dir_x[lane]), dy = _mm_load_ps(&rays.ray.dir_y[lane]),
@@ -359,6 +361,10 @@ class StripRenderer {
       lightable = _mm_and_ps(lightable, _mm_and_ps(_mm_cmpgt_ps(cp, zero), in_front));
       lightable = _mm_and_ps(lightable, _mm_and_ps(_mm_cmpge_ps(u, minus_half), _mm_cmple_ps(u, _mm_set1_ps(u_max))));
       lightable = _mm_and_ps(lightable, _mm_and_ps(_mm_cmpge_ps(v, minus_half), _mm_cmple_ps(v, _mm_set1_ps(v_max))));
+      // The noise model reads `lit` only for pixels within the incidence limits: no shadow ray for the others.
+      if (incidence_culls_shadows)
+        lightable = _mm_and_ps(lightable, _mm_and_ps(_mm_cmpge_ps(_mm_load_ps(&cos_camera[lane]), cos_limit),
+                                                     _mm_cmpge_ps(cp, cos_limit)));
       auto select = [](__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); };
       // Inactive lanes still get harmless values: Embree's packet code may read them.
       _mm_store_ps(reinterpret_cast<float*>(&shadow_active[lane]), lightable);
