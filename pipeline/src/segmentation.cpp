@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 #include <Eigen/Dense>
@@ -132,13 +133,19 @@ void segment(const HeightMap& map, const SegmentationConfig& config, const Image
     in[0] = (v[0] != 0) & (ws[0] ? 1 : 0) & rt[0] & dn[0] & dp[0];
     for (int x = 1; x < W; ++x) in[x] = (v[x] != 0) & (ws[x] ? 1 : 0) & rt[x] & rt[x - 1] & dn[x] & dp[x];
     row_start[y] = static_cast<int>(runs.size());
+    // Runs of 1 bytes, skipping 8 bytes at a time while they are all 0 (or all 1).
+    auto word = [&](int at) {
+      std::uint64_t u;
+      std::memcpy(&u, in + at, 8);
+      return u;
+    };
     int x = 0;
     while (x < W) {
-      if (!in[x]) {
-        ++x;
-        continue;
-      }
+      while (x + 8 <= W && word(x) == 0) x += 8;
+      while (x < W && !in[x]) ++x;
+      if (x >= W) break;
       const int x0 = x;
+      while (x + 8 <= W && word(x) == 0x0101010101010101ull) x += 8;
       while (x < W && in[x]) ++x;
       runs.push_back({y, x0, x - 1, static_cast<int>(runs.size())});
     }
