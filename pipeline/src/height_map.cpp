@@ -27,26 +27,16 @@ std::vector<float> valid_depths(const Image<float>& depth_mm) {
 // pattern lies in [1, 0x7f7fffff] (not +-0, negatives, infinities or NaN). Vectorises.
 inline bool positive_finite_bits(std::uint32_t u) { return u - 1u < 0x7f7fffffu; }
 
-// Compacts the positive finite depths into `out` (sized to the image once), returns how many,
-// and counts the first radix level (high 16 bits) of each into `high` on the way.
-std::size_t collect_valid(const Image<float>& depth_mm, std::vector<float>& out, std::vector<std::uint32_t>& high) {
-  const std::size_t n = depth_mm.pixels().size();
-  if (out.size() < n) out.resize(n);
-  high.assign((1 << 16) + 1, 0);  // the extra bin counts the invalid values, never selected
-  const float* d = depth_mm.data();
-  float* o = out.data();
-  std::size_t m = 0;
-  // Branch-free: write every value, advance only past valid ones.
-  for (std::size_t k = 0; k < n; ++k) {
-    const float z = d[k];
+// Counts the first radix level (high 16 bits) of the positive finite depths into `high`, the
+// others into an extra bin that is never selected; returns how many are valid.
+std::size_t count_high(std::span<const float> depth, std::vector<std::uint32_t>& high) {
+  high.assign((1 << 16) + 1, 0);
+  for (float z : depth) {
     std::uint32_t u;
     std::memcpy(&u, &z, 4);
-    const bool ok = positive_finite_bits(u);
-    o[m] = z;
-    ++high[ok ? u >> 16 : (1u << 16)];
-    m += ok;
+    ++high[positive_finite_bits(u) ? u >> 16 : (1u << 16)];
   }
-  return m;
+  return depth.size() - high[1 << 16];
 }
 
 // The k-th smallest of positive finite floats, exactly, by a two-level radix select on their bit
@@ -87,7 +77,8 @@ std::uint32_t float_bits(float v) {
   return u;
 }
 
-// kth_smallest's second level, given the first level's histogram `high` of `values`. The low
+// kth_smallest's second level, given the first level's histogram `high` of the valid `values`
+// (values that are not positive finite are skipped). The low
 // histogram of the last first-level bin is kept in `count` (bin `*count_bin`): selections that
 // fall into the same bin (the floor's median and percentile, typically) reuse it.
 float kth_smallest_given_high(std::span<const float> values, std::size_t k, const std::vector<std::uint32_t>& high,
@@ -103,7 +94,8 @@ float kth_smallest_given_high(std::span<const float> values, std::size_t k, cons
   if (*count_bin != static_cast<std::int64_t>(h)) {
     count.assign(1 << 16, 0);
     for (float v : values) {
-      const std::uint32_t u = float_bits(v);
+      // Values that are no measurement never match a bin (valid bins are below 0x7f80).
+      const std::uint32_t u = positive_finite_bits(float_bits(v)) ? float_bits(v) : 0xffffffffu;
       if ((u >> 16) == h) ++count[u & 0xffff];
     }
     *count_bin = h;
@@ -170,21 +162,23 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
     throw Error("--reference-depth", "must be a positive depth in mm (or 0 to estimate it)");
   if (!(config.reference_percentile >= 0 && config.reference_percentile <= 100))
     throw Error("--reference-percentile", "must lie in [0, 100]");
+  // The order statistics select straight from the image (no compacted copy: in a one-shot call
+  // that copy's fresh pages cost more than the selection), skipping what is no measurement.
   std::vector<std::uint32_t>& high = scratch.histogram;
-  const std::size_t count = collect_valid(depth_mm, scratch.valid_depths, high);
-  const std::span<const float> valid(scratch.valid_depths.data(), count);
-  if (valid.empty()) throw Error("depth", "no valid pixel: every depth value is 0, NaN or negative");
+  const std::span<const float> depth(depth_mm.data(), depth_mm.pixels().size());
+  const std::size_t count = count_high(depth, high);
+  if (count == 0) throw Error("depth", "no valid pixel: every depth value is 0, NaN or negative");
   if (!(config.reference_band_mm >= 0) || !std::isfinite(config.reference_band_mm))
     throw Error("height_map.reference_band_mm", "must be a non-negative number of mm");
-  // All three order statistics select from the same values: the first radix level is counted
+  // All three order statistics select from the same (valid) values: the first radix level is counted
   // once, and the band's median is the overall rank just past the values below the band (the
   // band is a contiguous range of the sorted values), which equals the median of its copy.
   std::vector<std::uint32_t>& low = scratch.band_histogram;
   std::int64_t low_bin = -1;
-  auto select = [&](std::size_t k) { return kth_smallest_given_high(valid, k, high, low, &low_bin); };
+  auto select = [&](std::size_t k) { return kth_smallest_given_high(depth, k, high, low, &low_bin); };
   const double far = select(static_cast<std::size_t>(
-      std::llround(config.reference_percentile / 100.0 * (valid.size() - 1))));
-  map.median_depth_mm = select((valid.size() - 1) / 2);
+      std::llround(config.reference_percentile / 100.0 * (count - 1))));
+  map.median_depth_mm = select((count - 1) / 2);
   if (config.reference_depth_mm > 0) {
     map.reference_depth_mm = config.reference_depth_mm;
   } else if (config.reference_band_mm > 0) {
@@ -193,9 +187,10 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
     const float lo_f = float_ceiling(far - config.reference_band_mm);
     const float far_f = static_cast<float>(far);
     std::uint32_t below_count = 0, inside_count = 0;
-    for (float z : valid) {
-      below_count += z < lo_f ? 1u : 0u;
-      inside_count += (z <= far_f) & (z >= lo_f) ? 1u : 0u;
+    for (float z : depth) {
+      const bool ok = positive_finite_bits(float_bits(z));
+      below_count += ok & (z < lo_f) ? 1u : 0u;
+      inside_count += ok & (z <= far_f) & (z >= lo_f) ? 1u : 0u;
     }
     const std::size_t below = below_count, inside = inside_count;
     map.reference_depth_mm = inside == 0 ? far : select(below + (inside - 1) / 2);

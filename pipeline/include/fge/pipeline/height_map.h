@@ -37,7 +37,6 @@ HeightMap make_height_map(const Image<float>& depth_mm, const HeightMapConfig& c
 
 // Scratch buffers of make_height_map, kept between frames so that a steady state allocates nothing.
 struct HeightMapScratch {
-  std::vector<float> valid_depths;
   std::vector<std::uint32_t> histogram, band_histogram;
 };
 
