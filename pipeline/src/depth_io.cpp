@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "fge/core/error.h"
+#include "fge/core/json_keys.h"
 
 namespace fge::pipeline {
 namespace {
@@ -178,6 +179,7 @@ nlohmann::json to_json(const DepthInputConfig& c) {
 }
 
 void from_json(const nlohmann::json& j, DepthInputConfig& c, const std::string& source) {
+  require_known_keys(j, {"depth_scale", "range8_near_mm", "range8_far_mm", "float_unit"}, source, "depth");
   try {
     c.depth_scale = j.value("depth_scale", c.depth_scale);
     c.range8.near_mm = j.value("range8_near_mm", c.range8.near_mm);

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fge/core/error.h"
+#include "fge/core/json_keys.h"
 #include "fge/kernels/registry.h"
 
 namespace fge::pipeline {
@@ -89,6 +90,10 @@ nlohmann::json to_json(const GraspabilityConfig& c) {
 }
 
 void from_json(const nlohmann::json& j, GraspabilityConfig& c, const std::string& source) {
+  require_known_keys(j, {"orientations", "kernel", "kernel_threads", "threads", "gaussian_sigma_px",
+                         "invalid_is_collision", "border_is_collision", "floor_clearance_mm", "tie_tolerance",
+                         "vacuum_max_plane_rms_mm", "vacuum_max_tilt_deg"},
+                     source, "graspability");
   try {
     c.orientations = j.value("orientations", c.orientations);
     c.kernel = j.value("kernel", c.kernel);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fge/core/error.h"
+#include "fge/core/json_keys.h"
 
 namespace fge::pipeline {
 namespace {
@@ -134,6 +135,7 @@ nlohmann::json to_json(const HeightMapConfig& c) {
 }
 
 void from_json(const nlohmann::json& j, HeightMapConfig& c, const std::string& source) {
+  require_known_keys(j, {"reference_depth_mm", "reference_percentile", "reference_band_mm"}, source, "height_map");
   try {
     c.reference_depth_mm = j.value("reference_depth_mm", c.reference_depth_mm);
     c.reference_percentile = j.value("reference_percentile", c.reference_percentile);

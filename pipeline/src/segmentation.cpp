@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fge/core/error.h"
+#include "fge/core/json_keys.h"
 
 namespace fge::pipeline {
 using RegionStats = SegmentationScratch::Region;
@@ -42,6 +43,9 @@ nlohmann::json to_json(const SegmentationConfig& c) {
 }
 
 void from_json(const nlohmann::json& j, SegmentationConfig& c, const std::string& source) {
+  require_known_keys(j, {"edge_threshold_mm", "min_area_px", "max_candidates", "min_height_mm",
+                         "plane_rms_tolerance_mm", "surface_percentile", "workspace", "workspace_mask"},
+                     source, "segmentation");
   try {
     c.edge_threshold_mm = j.value("edge_threshold_mm", c.edge_threshold_mm);
     c.min_area_px = j.value("min_area_px", c.min_area_px);

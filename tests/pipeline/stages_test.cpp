@@ -210,6 +210,11 @@ TEST(Config, Json_overrides_defaults_and_rejects_unknown_sections) {
   EXPECT_EQ(c.segmentation.min_area_px, SegmentationConfig{}.min_area_px);
   EXPECT_THROW(from_json(nlohmann::json::parse(R"({"graspabilty": {}})"), c, "cfg.json"), Error);
   EXPECT_THROW(from_json(nlohmann::json::parse(R"({"graspability": {"orientations": "many"}})"), c, "cfg.json"), Error);
+  // A misspelt key is an error, not a silently ignored setting.
+  EXPECT_THROW(from_json(nlohmann::json::parse(R"({"graspability": {"orientatons": 4}})"), c, "cfg.json"), Error);
+  EXPECT_THROW(from_json(nlohmann::json::parse(R"({"segmentation": {"tau": 4}})"), c, "cfg.json"), Error);
+  EXPECT_THROW(from_json(nlohmann::json::parse(R"({"height_map": {"percentile": 4}})"), c, "cfg.json"), Error);
+  EXPECT_THROW(from_json(nlohmann::json::parse(R"({"depth": {"scale": 4}})"), c, "cfg.json"), Error);
   EXPECT_THROW(load_pipeline_config("/nonexistent/cfg.json"), Error);
   // Round trip.
   PipelineConfig back;
