@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -129,6 +130,9 @@ Image<float> read_with_opencv(const std::string& path, const CameraIntrinsics& c
                               const DepthInputConfig& config, const std::string& ext) {
   const std::vector<char> bytes = read_file_bytes(path);
   if (ext == ".png") check_png_structure(bytes, path);
+  // OpenCV 4.6 decodes OpenEXR only when this is set before its first use (off by default
+  // because of past security issues in the codec); a depth map is a trusted input here.
+  if (ext == ".exr") setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
   cv::Mat raw;
   try {
     raw = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())),

@@ -94,6 +94,14 @@ TEST(DepthIo, Reads_npy_float_in_metres_or_millimetres_and_uint16) {
   EXPECT_FLOAT_EQ(load_depth(p16.string(), camera(2, 1, 0.1), {})(0, 0), 350.0f);
 }
 
+TEST(DepthIo, Reads_float_exr) {
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // for writing the test file; load_depth sets it too
+  cv::Mat m(3, 4, CV_32FC1, cv::Scalar(0.35));
+  const auto path = scratch("d.exr").string();
+  ASSERT_TRUE(cv::imwrite(path, m));
+  EXPECT_NEAR(load_depth(path, camera(4, 3), {})(2, 1), 350.0, 1e-3);
+}
+
 TEST(DepthIo, Reads_float_tiff) {
   cv::Mat m(3, 4, CV_32FC1, cv::Scalar(0.3));
   const auto path = scratch("d.tiff").string();
