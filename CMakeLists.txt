@@ -16,13 +16,11 @@ endif()
 
 option(FGE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FGE_BUILD_BENCH "Build the Google Benchmark suites" ON)
-option(FGE_NATIVE "Compile everything for this machine's CPU (-march=native); off by default so binaries stay portable" OFF)
 option(FGE_SIMD_DISPATCH "Compile AVX2 / AVX-512 kernel variants, chosen at run time by CPU detection" ON)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
-if(FGE_NATIVE)
-  add_compile_options(-march=native)
-endif()
+# No machine-specific -march: the baseline is portable x86-64; wider SIMD is compiled per file
+# and chosen at run time (FGE_SIMD_DISPATCH). Pass CMAKE_CXX_FLAGS yourself to tune for one CPU.
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # OpenCV: only core, imgproc and imgcodecs. Their Debian -dev packages ship no CMake config (that
