@@ -178,6 +178,33 @@ TEST(Cli, Bad_input_gives_one_line_naming_it_and_status_2) {
   expect_bad_input("grasp --out /proc/fge_cannot_write_here", "/proc/fge_cannot_write_here");
 }
 
+TEST(Cli, Demo_piles_renders_and_grasps_reproducibly) {
+  const fs::path a = scratch("demo_a"), b = scratch("demo_b");
+  fs::remove_all(a);
+  fs::remove_all(b);
+  const Outcome first = fge("demo --count 8 --seed 11 --out " + a.string());
+  ASSERT_EQ(first.status, 0) << first.err;
+  for (const char* f : {"frame/depth.png", "frame/camera.json", "frame/workspace.png", "frame/instance.png",
+                        "two_finger/grasps.json", "two_finger/overlay.png", "vacuum/grasps.json", "vacuum/overlay.png"})
+    EXPECT_TRUE(fs::exists(a / f)) << f;
+  ASSERT_EQ(fge("demo --count 8 --seed 11 --out " + b.string()).status, 0);
+  EXPECT_EQ(slurp(a / "frame/depth.png"), slurp(b / "frame/depth.png"));
+  const auto grasps = [](const fs::path& dir) {
+    return nlohmann::json::parse(slurp(dir / "two_finger/grasps.json")).at("grasps").dump();
+  };
+  EXPECT_EQ(grasps(a), grasps(b));
+  expect_bad_input("demo --count 0 --out " + a.string(), "count");
+  expect_bad_input("demo --parts unobtainium --out " + a.string(), "unobtainium");
+}
+
+TEST(Cli, Compare_kernels_exits_0_when_identical_and_2_for_bad_input) {
+  const Outcome same = fge("compare-kernels --kernels fast,integral -R 1 --gripper vacuum");
+  EXPECT_EQ(same.status, 0) << same.err;
+  EXPECT_NE(same.out.find("all kernels identical to naive"), std::string::npos) << same.out;
+  expect_bad_input("compare-kernels --kernels warp-drive -R 1", "warp-drive");
+  expect_bad_input("compare-kernels -R 0", "repetitions");
+}
+
 TEST(Cli, Runs_on_the_real_arc_tote_frame_with_its_text_intrinsics) {
   const std::string dir = std::string(FGE_SHARED_DATA_DIR) + "/real/arc_suction_tote";
   if (!fs::exists(dir + "/test-image.depth.png")) GTEST_SKIP() << "shared data not present";
