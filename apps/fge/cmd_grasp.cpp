@@ -22,7 +22,7 @@ namespace {
 
 struct GraspOptions {
   std::string depth, camera, gripper = "two_finger", out, config, calibration, workspace, workspace_mask;
-  std::string kernel, depth_unit, range8;
+  std::string kernel, depth_unit, range8, background;
   // Unset flags keep these sentinels, so a user's 0 or -1 still reaches validation.
   static constexpr int unset = std::numeric_limits<int>::min();
   int orientations = unset, candidates = unset, threads = unset, kernel_threads = unset, min_area = unset;
@@ -99,6 +99,7 @@ void run_grasp(const GraspOptions& o, const std::string& command_line) {
   if (!std::isnan(o.sigma)) config.graspability.gaussian_sigma_px = o.sigma;
   if (!o.workspace.empty()) config.segmentation.workspace = parse_rect(o.workspace, "--workspace");
   if (!o.workspace_mask.empty()) config.segmentation.workspace_mask_path = o.workspace_mask;
+  if (!o.background.empty()) config.height_map.background_path = o.background;
   validate(config);  // nonsense values fail before any work
 
   const std::string gripper_path = resolve_gripper(o.gripper);
@@ -109,6 +110,11 @@ void run_grasp(const GraspOptions& o, const std::string& command_line) {
   const CameraIntrinsics camera = input.camera;
   const Image<float> depth = std::move(input.depth_mm);
   const std::string depth_source = input.source;
+  if (!config.height_map.background_path.empty()) {
+    if (depth_source == "builtin") throw Error("--background", "needs --depth and --camera");
+    config.height_map.background =
+        std::make_shared<const Image<float>>(load_depth(config.height_map.background_path, camera, config.depth));
+  }
   Image<std::uint8_t> workspace_mask;
   if (!config.segmentation.workspace_mask_path.empty()) {
     if (!config.segmentation.workspace.empty()) throw Error("--workspace-mask", "give either --workspace or --workspace-mask");
@@ -198,6 +204,9 @@ void add_grasp_command(CLI::App& app) {
   cmd->add_option("--depth-scale", o->depth_scale, "mm per unit of a 16-bit depth PNG (default: the camera file's depth_scale)");
   cmd->add_option("--depth-unit", o->depth_unit, "Unit of float depth (.npy, TIFF, EXR): m or mm (default m)");
   cmd->add_option("--range8", o->range8, "Working range near,far in mm of an 8-bit depth PNG (255 = near; default 300,400)");
+  cmd->add_option("--background", o->background,
+                  "Depth frame of the empty bin (same camera and format): heights are measured from it\n"
+                  "where it has a measurement, so a tilted camera or sloped floor still works");
   cmd->add_option("--reference-depth", o->reference_depth, "Depth of the reference plane (bin floor), mm (default: 99th percentile of valid depth)");
   cmd->add_option("--working-distance", o->working_distance, "Nominal distance for the pixel pitch, mm (default: median valid depth)");
   cmd->add_option("--tau", o->tau, "Edge threshold: height step between neighbours that separates segments, mm (default 2)");

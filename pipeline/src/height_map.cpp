@@ -129,17 +129,20 @@ float kth_smallest(const std::vector<float>& values, std::size_t k) {
 }  // namespace
 
 nlohmann::json to_json(const HeightMapConfig& c) {
-  return {{"reference_depth_mm", c.reference_depth_mm},
+  return {{"background", c.background_path},
+          {"reference_depth_mm", c.reference_depth_mm},
           {"reference_percentile", c.reference_percentile},
           {"reference_band_mm", c.reference_band_mm}};
 }
 
 void from_json(const nlohmann::json& j, HeightMapConfig& c, const std::string& source) {
-  require_known_keys(j, {"reference_depth_mm", "reference_percentile", "reference_band_mm"}, source, "height_map");
+  require_known_keys(j, {"background", "reference_depth_mm", "reference_percentile", "reference_band_mm"}, source,
+                     "height_map");
   try {
     c.reference_depth_mm = j.value("reference_depth_mm", c.reference_depth_mm);
     c.reference_percentile = j.value("reference_percentile", c.reference_percentile);
     c.reference_band_mm = j.value("reference_band_mm", c.reference_band_mm);
+    c.background_path = j.value("background", c.background_path);
   } catch (const nlohmann::json::exception& e) {
     throw Error(source, std::string("height_map section: ") + e.what());
   }
@@ -221,6 +224,17 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
     std::memcpy(&hu, &diff, 4);
     hu &= positive_finite_bits(u) ? 0xffffffffu : 0u;  // invalid: +0.0f
     std::memcpy(height + k, &hu, 4);
+  }
+  if (config.background) {
+    const Image<float>& bg = *config.background;
+    if (bg.size() != depth_mm.size())
+      throw Error(config.background_path.empty() ? "--background" : config.background_path,
+                  "background is " + std::to_string(bg.width()) + "x" + std::to_string(bg.height()) +
+                      " but the depth is " + std::to_string(depth_mm.width()) + "x" + std::to_string(depth_mm.height()));
+    for (std::size_t k = 0; k < n; ++k) {
+      const float b = bg.data()[k];
+      if (ok[k] && std::isfinite(b) && b > 0.0f) height[k] = b - d[k];
+    }
   }
   const int valid_count = static_cast<int>(count);  // collect_valid counted the same test
   map.valid_count = valid_count;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 #include <Eigen/Geometry>
@@ -47,6 +48,33 @@ TEST(HeightMap, Is_reference_minus_depth_with_an_explicit_invalid_mask) {
   HeightMapConfig bad;
   bad.reference_percentile = 120;
   EXPECT_THROW(make_height_map(depth, bad), Error);
+}
+
+TEST(HeightMap, A_background_frame_measures_heights_from_a_sloped_floor) {
+  // A floor sloping 40 mm across the image (a tilted camera) with a 10 mm block on it.
+  Image<float> background(200, 100), depth(200, 100);
+  for (int y = 0; y < 100; ++y)
+    for (int x = 0; x < 200; ++x) {
+      background(x, y) = 330.0f + 0.2f * x;
+      depth(x, y) = background(x, y) - ((x >= 90 && x < 110 && y >= 40 && y < 60) ? 10.0f : 0.0f);
+    }
+  background(5, 5) = 0.0f;  // no background measurement: the reference plane serves there
+  HeightMapConfig c;
+  c.reference_depth_mm = 370;
+  c.background = std::make_shared<const Image<float>>(background);
+  const HeightMap m = make_height_map(depth, c);
+  EXPECT_FLOAT_EQ(m.height(0, 0), 0.0f);
+  EXPECT_FLOAT_EQ(m.height(199, 99), 0.0f);
+  EXPECT_NEAR(m.height(100, 50), 10.0f, 1e-4);
+  EXPECT_NEAR(m.height(5, 5), 370.0f - depth(5, 5), 1e-4);
+  SegmentationConfig sc;
+  sc.min_area_px = 20;
+  const Segmentation seg = segment(m, sc, {}, 0.5);
+  ASSERT_EQ(seg.candidates.size(), 1u);  // the floor is no candidate, however it slopes
+  EXPECT_NEAR(seg.candidates[0].mean_height_mm, 10.0, 1e-3);
+  Image<float> small(20, 10, 300.0f);
+  c.background = std::make_shared<const Image<float>>(small);
+  EXPECT_THROW(make_height_map(depth, c), Error);
 }
 
 TEST(Segmentation, Separates_objects_drops_the_floor_and_keeps_the_k_highest) {

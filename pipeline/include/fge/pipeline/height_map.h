@@ -3,6 +3,8 @@
 // sensor, in mm, with an explicit valid mask (invalid pixels are never silently 0 height).
 
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -19,6 +21,11 @@ struct HeightMapConfig {
   // The percentile of a noisy floor lies a couple of sigma beyond its mean; the estimate is then
   // refined to the median of the valid depths within this band short of it (0 = no refinement).
   double reference_band_mm = 4.0;
+  // Optional: a depth frame of the empty bin from the same camera (0 = no measurement). Where it
+  // has a measurement the height is measured from it, W = z_background - z, so a tilted camera or
+  // a sloped bin floor still gives heights above the floor; elsewhere the reference plane serves.
+  std::shared_ptr<const Image<float>> background;
+  std::string background_path;  // recorded in outputs; the image itself is loaded by the caller
 };
 
 nlohmann::json to_json(const HeightMapConfig& c);
