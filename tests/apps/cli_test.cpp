@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -26,7 +27,8 @@ struct Outcome {
 };
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "fge_cli_test";
+  // ctest runs each test in its own process, side by side: one folder per process.
+  const fs::path dir = fs::temp_directory_path() / ("fge_cli_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir / name;
 }

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -17,7 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "fge_depth_io_test";
+  const fs::path dir = fs::temp_directory_path() / ("fge_depth_io_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir / name;
 }
