@@ -58,7 +58,10 @@ INSTANTIATE_TEST_SUITE_P(Piles, GeneratedScene,
                          ::testing::Values(Case{3, "nut,washer,bolt", 20, "two_finger"},
                                            Case{4, "box,l_bracket,cylinder", 12, "two_finger"},
                                            Case{5, "box,nut,tube", 15, "vacuum"},
-                                           Case{6, "washer,l_bracket,box", 15, "three_finger_closing"}));
+                                           Case{6, "washer,l_bracket,box", 15, "three_finger_closing"}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return std::string(info.param.gripper) + "_seed" + std::to_string(info.param.seed);
+                         });
 
 }  // namespace
 }  // namespace fge::analysis
