@@ -13,6 +13,7 @@
 #include "fge/core/error.h"
 #include "fge/core/random.h"
 #include "fge/pipeline/height_map.h"
+#include "fge/pipeline/pipeline.h"
 #include "fge/pipeline/pose.h"
 #include "fge/pipeline/segmentation.h"
 
@@ -72,14 +73,12 @@ class FrontEnd {
     g.x = x, g.y = y;
     g.theta = theta;
     g.candidate = c;
-    const float z = (*in.depth_mm)(x, y);
-    if (z > 0.0f && std::isfinite(z)) {
-      g.depth_mm = z;
-      g.depth_source = "pixel";
-    } else {
-      g.depth_mm = map_.reference_depth_mm - cand.height_at(x, y);
-      g.depth_source = "surface fit";
-    }
+    // The baselines have no contact mask at their arbitrary angle: their contact region is the
+    // grasp pixel itself (a pixel of the candidate).
+    static const kernels::Mask one_pixel(1, 1, 1);
+    pipeline::GraspDepth z = pipeline::grasp_depth(*in.depth_mm, map_, cand, one_pixel, x, y);
+    g.depth_mm = z.depth_mm;
+    g.depth_source = std::move(z.source);
     double d = gripper_.depth_mm;
     const double clearance = config_.graspability.floor_clearance_mm;
     if (clearance >= 0) d = std::clamp(cand.surface_height_mm - clearance, 0.0, d);

@@ -10,6 +10,7 @@
 
 #include "fge/core/error.h"
 #include "fge/core/json.h"
+#include "fge/core/stats.h"
 
 namespace fge::pipeline {
 namespace {
@@ -76,6 +77,21 @@ Image<std::uint8_t> load_workspace_mask(const std::string& path) {
   return mask;
 }
 
+GraspDepth grasp_depth(const Image<float>& depth_mm, const HeightMap& map, const Candidate& candidate,
+                       const kernels::Mask& contact, int x, int y) {
+  const float h = static_cast<float>(candidate.surface_height_mm);  // as threshold_contact compares
+  const int ax = contact.width() / 2, ay = contact.height() / 2;
+  std::vector<double> depths;
+  for (int v = 0; v < contact.height(); ++v)
+    for (int u = 0; u < contact.width(); ++u) {
+      const int px = x + u - ax, py = y + v - ay;
+      if (!contact(u, v) || px < 0 || py < 0 || px >= map.height.width() || py >= map.height.height()) continue;
+      if (map.valid(px, py) && map.height(px, py) >= h) depths.push_back(depth_mm(px, py));
+    }
+  if (!depths.empty()) return {median(std::move(depths)), "contact region"};
+  return {map.reference_depth_mm - candidate.height_at(x, y), "surface fit"};
+}
+
 std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, const Segmentation& segmentation,
                                const Image<float>& depth_mm, const HeightMap& map, const GripperModel& gripper,
                                const CameraIntrinsics& camera, const HandEyeCalibration& calibration) {
@@ -89,17 +105,10 @@ std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, co
     g.orientation = c.orientation;
     g.theta = c.theta;
     g.candidate = c.candidate;
-    const float z = depth_mm(c.x, c.y);
-    if (z > 0.0f && std::isfinite(z)) {
-      g.depth_mm = z;
-      g.depth_source = "pixel";
-    } else {
-      // The peak lies on a pixel without measurement (e.g. a two-finger gap over a shadow):
-      // take the candidate's fitted surface there.
-      const Candidate& cand = segmentation.candidates.at(c.candidate);
-      g.depth_mm = map.reference_depth_mm - cand.height_at(c.x, c.y);
-      g.depth_source = "surface fit";
-    }
+    GraspDepth z = grasp_depth(depth_mm, map, segmentation.candidates.at(c.candidate),
+                               gripper.contact.at(c.orientation), c.x, c.y);
+    g.depth_mm = z.depth_mm;
+    g.depth_source = std::move(z.source);
     g.depth_below_surface_mm = c.depth_below_surface_mm;
     g.pose = grasp_pose(g.x, g.y, g.theta, g.depth_mm, c.depth_below_surface_mm, camera, calibration);
     grasps.push_back(g);

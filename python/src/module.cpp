@@ -43,7 +43,7 @@ PYBIND11_MODULE(_fge, m) {
       []() {
         // One grasp with every field set, so the structured dtype follows grasps_to_json's fields.
         fge::pipeline::Grasp g;
-        g.depth_source = "pixel";
+        g.depth_source = "contact region";
         g.pose.sensor_mm.setZero();
         g.pose.world_mm.setZero();
         g.pose.world_rotation.setIdentity();

@@ -88,6 +88,41 @@ TEST_P(OneBox, Two_finger_grasps_the_centre_across_the_short_side) {
 
 INSTANTIATE_TEST_SUITE_P(Angles, OneBox, ::testing::Values(0, 2, 3, 4, 7));
 
+TEST(Scenes, Two_finger_grasp_depth_is_the_contact_regions_not_the_floor_seen_through_a_hole) {
+  // A square frame (a nut seen from above): 30 x 30 mm outside, 6 mm walls, 8 mm high, an
+  // 18 x 18 mm hole in the middle. The fingers (40 mm opening) close across it; the tie rule puts
+  // the gap's centre at the centroid, over the hole, where the sensor sees the floor (350 mm).
+  // The pose starts from the frame's top (342 mm), the depth of what lies in the contact region,
+  // and goes d_eff = h - floor clearance = 6 mm below it: the fingertips end 2 mm above the floor.
+  // Taking the depth of the gap's centre pixel would put them 6 mm into the floor.
+  const SyntheticScene s = small_scene({{Kind::box, 0, -12, 30, 6, 8, 0, 0},
+                                        {Kind::box, 0, 12, 30, 6, 8, 0, 0},
+                                        {Kind::box, -12, 0, 30, 6, 8, 0, std::numbers::pi / 2},
+                                        {Kind::box, 12, 0, 30, 6, 8, 0, std::numbers::pi / 2}});
+  const GripperDescription wide =
+      two_finger_gripper({.opening_mm = 40, .finger_width_mm = 10, .finger_thickness_mm = 5}, 8, "wide_two_finger");
+  const PipelineResult r = run(s, wide);
+  ASSERT_EQ(r.segmentation.candidates.size(), 1u);
+  ASSERT_FALSE(r.grasps.empty());
+  const Grasp& g = r.grasps.front();
+  const Eigen::Vector2d centre = pixel_of(s, 0, 0, 8);
+  ASSERT_NEAR(g.x, centre.x(), 2.0);
+  ASSERT_NEAR(g.y, centre.y(), 2.0);
+  EXPECT_EQ(r.height_map.valid(g.x, g.y), 1);
+  EXPECT_LT(r.height_map.height(g.x, g.y), 1.0f) << "the gap's centre should look at the floor";
+  EXPECT_NEAR(g.depth_below_surface_mm, 6.0, 1e-9);
+  EXPECT_NEAR(g.depth_mm, 342.0, 0.05) << g.depth_source;
+  EXPECT_EQ(g.depth_source, "contact region");
+  EXPECT_NEAR(g.pose.world_mm.z(), 348.0, 0.05);
+  EXPECT_NEAR(g.pose.sensor_mm.x(), 0.0, 0.6);
+  EXPECT_NEAR(g.pose.sensor_mm.y(), 0.0, 0.6);
+  // Every ranked grasp keeps its fingertips at or above the level the collision check cleared.
+  for (const Grasp& other : r.grasps) {
+    const double checked = r.segmentation.candidates.at(other.candidate).surface_height_mm - other.depth_below_surface_mm;
+    EXPECT_LE(other.pose.world_mm.z(), 350.0 - checked + 1e-3) << "rank " << other.rank;
+  }
+}
+
 TEST(Scenes, Vacuum_grasps_the_top_face_of_one_box) {
   const SyntheticScene s = small_scene({{Kind::box, -4, 3, 30, 20, 12, 0, 0.4}});
   const PipelineResult r = run(s, vacuum(), 1);

@@ -43,8 +43,8 @@ struct Grasp {
   int orientation = 0;
   double theta = 0.0;
   int candidate = 0;
-  double depth_mm = 0.0;        // Z_s
-  std::string depth_source;     // "pixel" or "surface fit" (the peak pixel had no measurement)
+  double depth_mm = 0.0;        // Z_s (grasp_depth)
+  std::string depth_source;     // "contact region" or "surface fit" (grasp_depth)
   double depth_below_surface_mm = 0.0;  // d_eff of eq. 2
   GraspPose pose;
 };
@@ -102,6 +102,22 @@ class GraspPlanner {
   struct State;
   std::unique_ptr<State> state_;
 };
+
+// Z_s of eq. 15, the depth the pose starts from. ALGORITHM.md says "depth at the peak"; for a
+// two-finger gripper the peak is the centre of the gap, which looks through a nut's hole or past
+// a thin part at the floor, and the fingers, d_eff deeper, would go into it. So Z_s is the depth
+// of what the contact region touches: the median measured depth of the pixels of `contact` (a
+// contact mask H_t^i, anchored at its centre pixel) placed at (x, y) that are contact pixels of
+// the candidate's threshold (W_t = 1, eq. 8: measured and at least its surface height h). Each
+// such pixel lies at or above h, so the fingertips, d_eff below Z_s, stay at or above h - d_eff,
+// the level the collision counts cleared. For a pad this is the face under the pad. When no pixel
+// qualifies (a 1 x 1 mask on a pixel below h), the candidate's fitted surface at (x, y).
+struct GraspDepth {
+  double depth_mm = 0.0;
+  std::string source;  // "contact region" or "surface fit"
+};
+GraspDepth grasp_depth(const Image<float>& depth_mm, const HeightMap& map, const Candidate& candidate,
+                       const kernels::Mask& contact, int x, int y);
 
 // Ranks candidate peaks into grasps with poses (best score first; ties: lower candidate id).
 std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, const Segmentation& segmentation,
