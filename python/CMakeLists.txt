@@ -68,7 +68,8 @@ pybind11_add_module(fge_python MODULE NO_EXTRAS  # no LTO: the libraries it link
   src/bind_sensor.cpp
   src/bind_datasets.cpp
   src/bind_analysis.cpp
-  src/bind_judge.cpp)
+  src/bind_judge.cpp
+  src/bind_trials.cpp)
 target_link_libraries(fge_python PRIVATE fge_analysis fge_datasets fge_raycast_sensor fge_pipeline fge_kernels fge_core)
 target_compile_definitions(fge_python PRIVATE FGE_VERSION="${PROJECT_VERSION}")
 set(FGE_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/fge)

@@ -33,16 +33,6 @@ std::optional<double> optional_number(json::ObjectReader& r, const char* key) {
   return json::to_number(*v, r.source(), r.path(key));
 }
 
-Json to_json(const AnalyticScores& a) {
-  return {{"force_closure_mu", optional_json(a.force_closure_mu)},
-          {"antipodal_angle_deg", optional_json(a.antipodal_angle_deg)},
-          {"empty_closing_region", a.empty_closing_region},
-          {"closing_region_points", a.closing_region_points},
-          {"seal_score", optional_json(a.seal_score)},
-          {"wrench_score", optional_json(a.wrench_score)},
-          {"analytic_success", a.analytic_success}};
-}
-
 AnalyticScores analytic_from_json(const Json& j, const std::string& source, const std::string& path) {
   json::ObjectReader r(j, source, path);
   AnalyticScores a;
@@ -55,26 +45,6 @@ AnalyticScores analytic_from_json(const Json& j, const std::string& source, cons
   r.read("analytic_success", a.analytic_success);
   r.finish();
   return a;
-}
-
-Json to_json(const AttemptRecord& a) {
-  return {{"row", a.row},
-          {"episode", a.episode},
-          {"attempt", a.attempt},
-          {"parts_in_bin", a.parts_in_bin},
-          {"refilled", a.refilled},
-          {"outcome", a.outcome},
-          {"reason", a.reason},
-          {"candidates", a.candidates},
-          {"pixel", {a.x, a.y}},
-          {"theta_rad", a.theta},
-          {"score", a.score},
-          {"depth_mm", a.depth_mm},
-          {"depth_below_surface_mm", a.depth_below_surface_mm},
-          {"target_model", a.target_model},
-          {"lifted", a.lifted},
-          {"fell_out", a.fell_out},
-          {"analytic", to_json(a.analytic)}};
 }
 
 AttemptRecord attempt_from_json(const Json& j, const std::string& source, const std::string& path) {
@@ -144,6 +114,37 @@ WorkUnit unit_from_json(const Json& j, const std::string& source, const std::str
 }
 
 }  // namespace
+
+Json to_json(const AnalyticScores& a) {
+  return {{"force_closure_mu", optional_json(a.force_closure_mu)},
+          {"antipodal_angle_deg", optional_json(a.antipodal_angle_deg)},
+          {"empty_closing_region", a.empty_closing_region},
+          {"closing_region_points", a.closing_region_points},
+          {"seal_score", optional_json(a.seal_score)},
+          {"wrench_score", optional_json(a.wrench_score)},
+          {"analytic_success", a.analytic_success}};
+}
+
+Json to_json(const AttemptRecord& a) {
+  return {{"row", a.row},
+          {"episode", a.episode},
+          {"attempt", a.attempt},
+          {"parts_in_bin", a.parts_in_bin},
+          {"refilled", a.refilled},
+          {"outcome", a.outcome},
+          {"reason", a.reason},
+          {"candidates", a.candidates},
+          {"pixel", {a.x, a.y}},
+          {"theta_rad", a.theta},
+          {"score", a.score},
+          {"depth_mm", a.depth_mm},
+          {"depth_below_surface_mm", a.depth_below_surface_mm},
+          {"target_model", a.target_model},
+          {"lifted", a.lifted},
+          {"fell_out", a.fell_out},
+          {"analytic", to_json(a.analytic)}};
+}
+
 
 nlohmann::json to_json(const TrialRecords& records) {
   Json units = Json::array();

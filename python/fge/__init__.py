@@ -3,7 +3,8 @@
 The C++ library with numpy in and out: the grasp pipeline (fge.plan, fge.Planner), the count
 kernels by name (fge.PreparedKernel, fge.count, fge.compare_kernels), the structured-light sensor
 (fge.Sensor, fge.render), piles and datasets (fge.generate_scene, fge.write_dataset, fge.Dataset),
-the judge (fge.ground_truth, fge.judge).
+the judge (fge.ground_truth, fge.judge) and bin-clearing episodes (fge.BinClearing, with fge's
+planners or one written in Python).
 Cameras, grippers and configurations are the dicts the command line's JSON files hold (or those
 files' paths); every bad input raises fge.Error with fge's message.
 """

@@ -10,6 +10,7 @@
 #include "convert.h"
 #include "datasets_convert.h"
 #include "fge/analysis/judge.h"
+#include "fge/analysis/report.h"
 #include "fge/analysis/trials_planners.h"
 #include "fge/core/error.h"
 
@@ -79,21 +80,7 @@ py::dict grasp_in_world_dict(const analysis::GraspToJudge& g) {
   return d;
 }
 
-template <class T>
-py::object optional(const std::optional<T>& v) {
-  return v ? py::cast(*v) : py::none();
-}
-
 py::dict judgement_dict(const analysis::Judgement& j, const analysis::GraspToJudge& g) {
-  py::dict analytic;
-  const analysis::AnalyticScores& a = j.analytic;
-  analytic["force_closure_mu"] = optional(a.force_closure_mu);
-  analytic["antipodal_angle_deg"] = optional(a.antipodal_angle_deg);
-  analytic["empty_closing_region"] = a.empty_closing_region;
-  analytic["closing_region_points"] = a.closing_region_points;
-  analytic["seal_score"] = optional(a.seal_score);
-  analytic["wrench_score"] = optional(a.wrench_score);
-  analytic["analytic_success"] = a.analytic_success;
   py::list after;
   for (const Eigen::Isometry3f& p : j.parts_after) after.append(matrix4(p));
   py::dict d;
@@ -103,7 +90,7 @@ py::dict judgement_dict(const analysis::Judgement& j, const analysis::GraspToJud
   d["target"] = j.target;
   d["lifted"] = j.lifted;
   d["parts_after"] = after;
-  d["analytic"] = analytic;
+  d["analytic"] = from_json(analysis::to_json(j.analytic));
   d["twist_deg"] = j.hold.twist_deg;
   d["slip_mm"] = j.hold.slip_mm;
   d["sim_time_s"] = j.sim_time_s;
@@ -156,23 +143,30 @@ saw. Made by fge.ground_truth from a fge.GeneratedScene or a scene of a fge.Data
       "approach, +x the closing direction, mm), target_instance (the part at the grasp pixel, 0 = none)}.");
   m.def(
       "judge",
-      [](const GroundTruth& truth, py::handle grasp, py::handle gripper, py::handle target_instance) {
+      [](const GroundTruth& truth, py::handle grasp, py::handle gripper, py::handle target_instance, py::handle options) {
         const pipeline::GripperDescription g = gripper_arg(gripper);
+        analysis::JudgeOptions o;
+        if (!options.is_none()) {
+          if (!py::isinstance<py::dict>(options))
+            throw Error("options", "must be None or a dict of judge options (analysis/judge.h JudgeOptions)");
+          o = analysis::judge_options_from_json(to_json(options, "options"), "options");
+        }
         const analysis::GraspToJudge h = grasp_to_judge(truth, grasp, target_instance);
         analysis::Judgement j;
         {
           py::gil_scoped_release nogil;
-          j = analysis::judge_grasp(truth.scene, g, h);
+          j = analysis::judge_grasp(truth.scene, g, h, o);
         }
         return judgement_dict(j, h);
       },
       py::arg("truth"), py::arg("grasp"), py::arg("gripper") = "two_finger", py::arg("target_instance") = py::none(),
+      py::arg("options") = py::none(),
       R"(Judges one grasp on a scene's ground truth, as `fge eval` does (geometry, then Bullet).
 
 truth: a fge.GroundTruth. grasp: a grasp dict (one of Result.grasps, or any planner's grasp with
 pixel, theta_rad, depth_mm, depth_below_surface_mm), or a 4x4 hand_in_world matrix (mm) with
-target_instance. gripper: as for fge.plan (the judge of its type is used); the judge's options are
-its defaults (analysis/judge.h JudgeOptions). Returns {outcome (single_pick, multiple_pick, fail, collision), picked,
+target_instance. gripper: as for fge.plan (the judge of its type is used). options: None (the defaults) or a
+dict of judge options by name (analysis/judge.h JudgeOptions, e.g. {"grip_force_n": 10}). Returns {outcome (single_pick, multiple_pick, fail, collision), picked,
 reason, target, lifted, parts_after, analytic {...}, twist_deg, slip_mm, sim_time_s, steps,
 hand_in_world, target_instance}. Deterministic: the same inputs give the same judgement.)");
 }

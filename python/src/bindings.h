@@ -11,5 +11,6 @@ void bind_sensor(pybind11::module_& m);     // bind_sensor.cpp: meshes, Sensor, 
 void bind_datasets(pybind11::module_& m);   // bind_datasets.cpp: piles, generate_scene, datasets
 void bind_analysis(pybind11::module_& m);   // bind_analysis.cpp: compare_kernels
 void bind_judge(pybind11::module_& m);      // bind_judge.cpp: ground truth, the judge
+void bind_trials(pybind11::module_& m);     // bind_trials.cpp: bin-clearing episodes
 
 }  // namespace fge::python

@@ -56,4 +56,5 @@ PYBIND11_MODULE(_fge, m) {
   bind_datasets(m);
   bind_analysis(m);
   bind_judge(m);
+  bind_trials(m);
 }

@@ -21,7 +21,8 @@ def run(script, *args, cwd):
 
 
 def test_every_example_is_tested():
-    tested = {"plan_overlay.py", "plot_kernel_bench.py", "plot_graspability_maps.py", "pile_plan_judge.py"}
+    tested = {"plan_overlay.py", "plot_kernel_bench.py", "plot_graspability_maps.py", "pile_plan_judge.py",
+              "clear_bin.py"}
     assert {f for f in os.listdir(EXAMPLES) if f.endswith(".py")} == tested
 
 
@@ -62,3 +63,10 @@ def test_pile_plan_judge(tmp_path):
     out = run("pile_plan_judge.py", "--count", "4", "--grasps", "2", "--out", tmp_path / "judged.png", cwd=tmp_path)
     assert "fge rank 1:" in out and "highest_point at" in out
     assert (tmp_path / "judged.png").stat().st_size > 10000
+
+
+def test_clear_bin(tmp_path):
+    out = run("clear_bin.py", "--parts", "box", "--count", "4", "--attempts", "2", "--out", tmp_path / "c.png", cwd=tmp_path)
+    lines = [l for l in out.splitlines() if "single picks" in l]
+    assert len(lines) == 2 and lines[0].startswith("fge: ") and "/2 single picks" in lines[1], out
+    assert (tmp_path / "c.png").stat().st_size > 10000

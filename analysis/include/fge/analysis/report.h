@@ -50,6 +50,10 @@ struct TrialRecords {
   std::vector<UnitResult> units{};    // sorted by unit index
 };
 
+// One attempt and its analytic scores as records.json holds them.
+nlohmann::json to_json(const AnalyticScores& scores);
+nlohmann::json to_json(const AttemptRecord& attempt);
+
 // The deterministic raw results (records.json) and back. Throws fge::Error naming `source`.
 nlohmann::json to_json(const TrialRecords& records);
 TrialRecords records_from_json(const nlohmann::json& j, const std::string& source);
