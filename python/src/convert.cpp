@@ -65,26 +65,62 @@ nlohmann::json to_json(py::handle o, const std::string& what) {
   throw Error(what, "a " + type_name(o) + " cannot be written as JSON (use dict, list, str, int, float, bool or None)");
 }
 
-py::object from_json(const nlohmann::json& j) {
+namespace {
+
+// JSON -> a new Python reference, straight through the C API (a grasps list is a few hundred
+// objects per frame: pybind11's accessors cost several times the objects themselves).
+PyObject* new_from_json(const nlohmann::json& j) {
+  using T = nlohmann::json::value_t;
   switch (j.type()) {
-    case nlohmann::json::value_t::null: return py::none();
-    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
-    case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
-    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
-    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
-    case nlohmann::json::value_t::string: return py::str(j.get_ref<const std::string&>());
-    case nlohmann::json::value_t::array: {
-      py::list out(j.size());
-      for (std::size_t i = 0; i < j.size(); ++i) out[i] = from_json(j[i]);
-      return out;
+    case T::boolean: return PyBool_FromLong(j.get<bool>() ? 1 : 0);
+    case T::number_integer: return PyLong_FromLongLong(j.get<std::int64_t>());
+    case T::number_unsigned: return PyLong_FromUnsignedLongLong(j.get<std::uint64_t>());
+    case T::number_float: return PyFloat_FromDouble(j.get<double>());
+    case T::string: {
+      const std::string& v = j.get_ref<const std::string&>();
+      return PyUnicode_FromStringAndSize(v.data(), static_cast<Py_ssize_t>(v.size()));
     }
-    case nlohmann::json::value_t::object: {
-      py::dict out;
-      for (const auto& [key, value] : j.items()) out[py::str(key)] = from_json(value);
-      return out;
+    case T::array: {
+      PyObject* list = PyList_New(static_cast<Py_ssize_t>(j.size()));
+      if (!list) return nullptr;
+      Py_ssize_t i = 0;
+      for (const nlohmann::json& item : j) {
+        PyObject* v = new_from_json(item);
+        if (!v) {
+          Py_DECREF(list);
+          return nullptr;
+        }
+        PyList_SET_ITEM(list, i++, v);  // steals v
+      }
+      return list;
     }
-    default: return py::none();  // binary and discarded values never come out of the library's writers
+    case T::object: {
+      PyObject* dict = PyDict_New();
+      if (!dict) return nullptr;
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        const std::string& k = it.key();
+        PyObject* key = PyUnicode_FromStringAndSize(k.data(), static_cast<Py_ssize_t>(k.size()));
+        PyObject* v = key ? new_from_json(it.value()) : nullptr;
+        const bool ok = v && PyDict_SetItem(dict, key, v) == 0;
+        Py_XDECREF(key);
+        Py_XDECREF(v);
+        if (!ok) {
+          Py_DECREF(dict);
+          return nullptr;
+        }
+      }
+      return dict;
+    }
+    default: Py_RETURN_NONE;  // null; binary and discarded values never come out of the library's writers
   }
+}
+
+}  // namespace
+
+py::object from_json(const nlohmann::json& j) {
+  PyObject* o = new_from_json(j);
+  if (!o) throw py::error_already_set();
+  return py::reinterpret_steal<py::object>(o);
 }
 
 bool as_path(py::handle o, std::string& path) {
