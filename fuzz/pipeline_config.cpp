@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fge/pipeline/grippers/two_finger.h"
+#include "fge/pipeline/grippers/vacuum.h"
 #include "fge/pipeline/pipeline.h"
 #include "fge/pipeline/synthetic_scene.h"
 #include "fuzz_input.h"
@@ -47,23 +49,9 @@ const Frame& frame() {
   return f;
 }
 
-GripperDescription two_finger() {
-  GripperDescription g;
-  g.type = GripperType::two_finger;
-  g.depth_mm = 8;
-  g.opening_mm = 24;
-  g.finger_width_mm = 10;
-  g.finger_thickness_mm = 5;
-  return g;
-}
+GripperDescription two_finger() { return two_finger_gripper({.opening_mm = 24, .finger_width_mm = 10, .finger_thickness_mm = 5}, 8); }
 
-GripperDescription vacuum() {
-  GripperDescription g;
-  g.type = GripperType::vacuum;
-  g.target = TargetFunction::vacuum;
-  g.pad_diameter_mm = 12;
-  return g;
-}
+GripperDescription vacuum() { return vacuum_gripper({.pad_diameter_mm = 12}); }
 
 }  // namespace
 
