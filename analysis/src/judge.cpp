@@ -13,11 +13,16 @@
 namespace fge::analysis {
 namespace {
 
-bool finite_rigid(const Eigen::Isometry3d& pose) {
+// `tolerance` on the rotation's orthonormality: 1e-6 for poses held in double; a pile's poses are
+// floats composed from Bullet's body frames and principal axes, which drift by a few 1e-6 (an L
+// bracket's did), so those get 1e-4, still far from any scaled or sheared transform.
+bool finite_rigid(const Eigen::Isometry3d& pose, double tolerance = 1e-6) {
   const Eigen::Matrix3d& R = pose.linear();
-  return pose.matrix().allFinite() && (R * R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-         std::abs(R.determinant() - 1.0) < 1e-6;
+  return pose.matrix().allFinite() && (R * R.transpose() - Eigen::Matrix3d::Identity()).norm() < tolerance &&
+         std::abs(R.determinant() - 1.0) < tolerance;
 }
+
+constexpr double kFloatPoseTolerance = 1e-4;
 
 // The judges, one registration line each (the file that implements it defines the function).
 struct Registration {
@@ -95,7 +100,8 @@ void GroundTruthScene::validate(const std::string& source) const {
     const datasets::Part& m = models[i];
     const std::string where = source + ".models[" + std::to_string(i) + "]";
     if (m.mesh.triangles.empty() || m.mesh.vertices.empty()) throw Error(where, "model has no mesh");
-    if (m.convex_pieces.empty()) throw Error(where, "model has no convex pieces (collision shape)");
+    if (m.convex_pieces.empty() && m.capsules.empty())
+      throw Error(where, "model has no collision shape (no convex pieces, no capsules)");
     if (!(std::isfinite(m.material.density_kg_m3) && m.material.density_kg_m3 > 0 && m.material.density_kg_m3 < 1e5))
       throw Error(where, "material density must be in (0, 1e5) kg/m^3");
     for (const auto& v : m.mesh.vertices)
@@ -110,7 +116,8 @@ void GroundTruthScene::validate(const std::string& source) const {
     if (p.model < 0 || p.model >= static_cast<int>(models.size()))
       throw Error(where, "model index " + std::to_string(p.model) + " is not one of the " +
                              std::to_string(models.size()) + " models");
-    if (!finite_rigid(p.pose.cast<double>())) throw Error(where, "pose is not a finite rigid transform");
+    if (!finite_rigid(p.pose.cast<double>(), kFloatPoseTolerance))
+      throw Error(where, "pose is not a finite rigid transform");
   }
   camera.validate(source + ".camera");
   if (!finite_rigid(camera_pose)) throw Error(source + ".camera_pose", "is not a finite rigid transform");

@@ -85,11 +85,12 @@ std::optional<double> AgreementCounts::agreement() const {
   return double(both_success + both_fail) / double(total());
 }
 
-void AnalyticAgreement::add(const Judgement& j) {
-  combined.add(j);
-  const bool picked = is_pick(j.outcome);
-  if (j.analytic.seal_score) seal.add(picked, *j.analytic.seal_score > 0);
-  if (j.analytic.wrench_score) wrench.add(picked, *j.analytic.wrench_score > 0);
+void AnalyticAgreement::add(const Judgement& j) { add(is_pick(j.outcome), j.analytic); }
+
+void AnalyticAgreement::add(bool picked, const AnalyticScores& a) {
+  combined.add(picked, a.analytic_success);
+  if (a.seal_score) seal.add(picked, *a.seal_score > 0);
+  if (a.wrench_score) wrench.add(picked, *a.wrench_score > 0);
 }
 
 void AnalyticAgreement::merge(const AnalyticAgreement& o) {

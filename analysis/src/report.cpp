@@ -117,10 +117,8 @@ std::vector<TableRow> table_rows(const TrialRecords& records) {
       else if (a.outcome == "collision") ++row.collision;
       else ++row.no_grasp;
       row.fell_out += a.fell_out;
-      if (a.outcome == "single_pick" || a.outcome == "multiple_pick" || a.outcome == "fail") {
-        ++row.analytic_judged;
-        row.analytic_agree += a.analytic.analytic_success == (a.outcome != "fail") ? 1 : 0;
-      }
+      if (a.outcome == "single_pick" || a.outcome == "multiple_pick" || a.outcome == "fail")
+        row.agreement.add(a.outcome != "fail", a.analytic);
     }
   }
   for (int r = 0; r < row_count; ++r) {
@@ -250,9 +248,9 @@ std::string report_markdown(const TrialRecords& records, const std::vector<Table
     md << "| " << r.family << " | " << r.gripper << " |" << (variants ? " " + r.variant + " |" : "") << " " << r.single
        << " | " << r.multiple << " | " << r.fail << " | " << r.collision << " | " << r.no_grasp << " | " << r.fell_out
        << " | "
-       << (r.analytic_judged ? fixed(100.0 * r.analytic_agree / r.analytic_judged, 1) + " % of " +
-                                   std::to_string(r.analytic_judged)
-                             : std::string("-"))
+       << (r.agreement.combined.total() ? fixed(100.0 * *r.agreement.combined.agreement(), 1) + " % of " +
+                                              std::to_string(r.agreement.combined.total())
+                                        : std::string("-"))
        << " |\n";
   }
   md << "\n\"analytic agrees\": among the attempts that reached physics (picks and fails), the share where the analytic "
@@ -277,6 +275,8 @@ std::string report_markdown(const TrialRecords& records, const std::vector<Table
   return md.str();
 }
 
+long long agreeing(const AgreementCounts& c) { return c.both_success + c.both_fail; }
+
 std::string report_csv(const std::vector<TableRow>& rows) {
   std::ostringstream csv;
   csv << "family,gripper,variant,attempts,graspable_rate,grasping_rate,multiple_rate,success_rate,success_rate_multiple,"
@@ -287,7 +287,7 @@ std::string report_csv(const std::vector<TableRow>& rows) {
         << opt(r.graspable_rate) << "," << fixed(r.grasping_rate, 4) << "," << fixed(r.multiple_rate, 4) << ","
         << opt(r.success_rate) << "," << opt(r.success_rate_multiple) << "," << r.single << "," << r.multiple << ","
         << r.fail << "," << r.collision << "," << r.no_grasp << "," << r.fell_out << "," << r.stable_poses << ","
-        << r.graspable_poses << "," << r.analytic_judged << "," << r.analytic_agree << "\n";
+        << r.graspable_poses << "," << r.agreement.combined.total() << "," << agreeing(r.agreement.combined) << "\n";
   return csv.str();
 }
 
@@ -313,8 +313,8 @@ Json rows_json(const std::vector<TableRow>& rows) {
                    {"fell_out", r.fell_out},
                    {"stable_poses", r.stable_poses},
                    {"graspable_poses", r.graspable_poses},
-                   {"analytic_judged", r.analytic_judged},
-                   {"analytic_agree", r.analytic_agree}});
+                   {"analytic_judged", r.agreement.combined.total()},
+                   {"analytic_agree", agreeing(r.agreement.combined)}});
   return out;
 }
 

@@ -134,41 +134,6 @@ void TrialConfig::validate() const {
   }
 }
 
-namespace {
-
-// Every judge option (the report records the whole configuration).
-nlohmann::json judge_options_json(const JudgeOptions& o) {
-  return {{"lift_height_mm", o.lift_height_mm},
-          {"lift_speed_mm_s", o.lift_speed_mm_s},
-          {"lift_acceleration_mm_s2", o.lift_acceleration_mm_s2},
-          {"hold_time_s", o.hold_time_s},
-          {"time_step_s", o.time_step_s},
-          {"solver_iterations", o.solver_iterations},
-          {"lifted_share", o.lifted_share},
-          {"dynamic_radius_mm", o.dynamic_radius_mm},
-          {"grip_force_n", o.grip_force_n},
-          {"closing_speed_mm_s", o.closing_speed_mm_s},
-          {"finger_length_mm", o.finger_length_mm},
-          {"finger_mass_kg", o.finger_mass_kg},
-          {"finger_friction", o.finger_friction},
-          {"approach_tolerance_mm", o.approach_tolerance_mm},
-          {"vacuum_pressure_kpa", o.vacuum_pressure_kpa},
-          {"pad_friction", o.pad_friction},
-          {"seal_depth_tolerance_mm", o.seal_depth_tolerance_mm},
-          {"seal_normal_angle_deg", o.seal_normal_angle_deg},
-          {"pad_depth_error_mm", o.pad_depth_error_mm},
-          {"peel_angle_deg", o.peel_angle_deg},
-          {"peel_distance_mm", o.peel_distance_mm},
-          {"surface_sample_mm", o.surface_sample_mm},
-          {"empty_threshold", o.empty_threshold},
-          {"seal_bins", o.seal_bins},
-          {"seal_max_rise_mm", o.seal_max_rise_mm},
-          {"seal_ring_band_mm", o.seal_ring_band_mm},
-          {"analytic_friction", o.analytic_friction}};
-}
-
-}  // namespace
-
 nlohmann::json to_json(const TrialConfig& c) {
   nlohmann::json rows = nlohmann::json::array();
   for (const TrialRow& row : c.rows) {
@@ -188,7 +153,7 @@ nlohmann::json to_json(const TrialConfig& c) {
           {"scene", scene},
           {"rows", rows},
           {"planner", {{"name", c.planner.name}, {"command", c.planner.command}}},
-          {"judge", judge_options_json(c.judge)},
+          {"judge", to_json(c.judge)},
           {"attempts", c.attempts},
           {"episode_attempts", c.episode_attempts},
           {"refill_below", c.refill_below},

@@ -30,6 +30,7 @@ using Json = nlohmann::json;
 
 struct EvalOptions {
   std::string grippers, parts, dataset, grasps, planner = "fge", planner_cmd, kernel = "auto", config, scene_config;
+  std::string judge_config;
   std::string out, shard;
   std::vector<std::string> sweeps, merge;
   std::uint64_t seed = 1;
@@ -210,6 +211,7 @@ analysis::TrialConfig make_config(const EvalOptions& o, const CLI::App& app) {
   config.seed = o.seed;
   if (!o.scene_config.empty()) config.scene = datasets::load_dataset_config(o.scene_config);
   if (app.count("--count")) config.scene.pile.count = o.count;
+  if (!o.judge_config.empty()) config.judge = analysis::judge_options_from_json(json::read_file(o.judge_config), o.judge_config);
   config.attempts = o.attempts;
   config.episode_attempts = o.episode_attempts;
   config.graspable.drops = o.graspable_drops;
@@ -393,6 +395,8 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--kernel", o->kernel, "Count kernel: " + kernels + " (results never depend on it)")->capture_default_str();
   cmd->add_option("--config", o->config, "Pipeline configuration JSON (as for `fge grasp --config`)");
+  cmd->add_option("--judge-config", o->judge_config,
+                  "Judge options JSON (analysis/judge.h JudgeOptions by name, e.g. {\"grip_force_n\": 30}; others default)");
   cmd->add_option("--sweep", o->sweeps,
                   "KEY=V1,V2,...: one row per value (every combination for several), on the same piles; KEY is a\n"
                   "pipeline configuration path (graspability.gaussian_sigma) or gripper.FIELD. Writes sweep.md/.png too");

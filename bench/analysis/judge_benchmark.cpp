@@ -9,7 +9,9 @@
 // timing), and the benchmark takes the best-ranked grasp that reaches physics (not a collision,
 // not a failed seal), so the geometric stage and the simulated close / lift / hold are both in
 // the figure. Counters: rank = which ranked grasp that is (0 = the best), outcome (0 single pick,
-// 1 multiple, 2 fail, 3 collision), physics steps per judgement, parts in the scene.
+// 1 multiple, 2 fail, 3 collision), physics steps per judgement, parts in the scene, and the
+// judge's dynamic radius (the pile benchmarks' argument: -1 = the default, 80 = the radius before
+// session 2, for the ratio in the same run).
 //
 //   build/bench/analysis/fge_analysis_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
@@ -107,16 +109,21 @@ const std::optional<Case>& case_for(const std::string& gripper_name, bool pile) 
   return it->second;
 }
 
+// The pile benchmarks take JudgeOptions::dynamic_radius_mm as their argument (-1 = the default),
+// so the default is timed against other radii in the same run.
 void run(benchmark::State& state, const std::string& gripper_name, bool pile) {
   const std::optional<Case>& c = case_for(gripper_name, pile);
   if (!c) {
     state.SkipWithError("no grasp of fge's on the pile reaches physics");
     return;
   }
+  analysis::JudgeOptions options;
+  if (pile && state.range(0) >= 0) options.dynamic_radius_mm = double(state.range(0));
+  state.counters["dynamic_radius_mm"] = options.dynamic_radius_mm;
   long long steps = 0;
   analysis::Outcome outcome = analysis::Outcome::fail;
   for (auto _ : state) {
-    const analysis::Judgement j = analysis::judge_grasp(c->scene, c->gripper, c->grasp);
+    const analysis::Judgement j = analysis::judge_grasp(c->scene, c->gripper, c->grasp, options);
     steps += j.steps;
     outcome = j.outcome;
     benchmark::DoNotOptimize(j.parts_after.data());
@@ -133,9 +140,9 @@ void BM_JudgeTwoFinger_Pile30(benchmark::State& state) { run(state, "two_finger"
 void BM_JudgeVacuum_LoneBox(benchmark::State& state) { run(state, "vacuum", false); }
 void BM_JudgeVacuum_Pile30(benchmark::State& state) { run(state, "vacuum", true); }
 BENCHMARK(BM_JudgeTwoFinger_LoneBox)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_JudgeTwoFinger_Pile30)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_JudgeTwoFinger_Pile30)->Unit(benchmark::kMillisecond)->UseRealTime()->Arg(-1)->Arg(80)->Arg(40)->Arg(20);
 BENCHMARK(BM_JudgeVacuum_LoneBox)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_JudgeVacuum_Pile30)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_JudgeVacuum_Pile30)->Unit(benchmark::kMillisecond)->UseRealTime()->Arg(-1)->Arg(80)->Arg(40)->Arg(20);
 
 }  // namespace
 

@@ -229,6 +229,37 @@ TEST(Judge, Deterministic) {
   }
 }
 
+TEST(Judge, Takes_capsule_parts_and_float_poses_as_piles_hold_them) {
+  // A coil spring's collision shape is capsules only (no convex pieces); it was refused.
+  GroundTruthScene s = scene_of({});
+  datasets::PartSpec spec{.kind = "spring"};
+  s.models.push_back(datasets::make_part(spec));
+  ASSERT_TRUE(s.models[0].convex_pieces.empty());
+  ASSERT_FALSE(s.models[0].capsules.empty());
+  datasets::PlacedPart p;
+  p.pose = Eigen::Isometry3f::Identity();
+  // A float rotation composed of many small turns, as a pile's poses are (here 500 turns of
+  // 1/500 of a full turn: upright again): it drifts off orthonormal by more than 1e-6 (what a
+  // double pose is held to), yet it is a rigid pose.
+  Eigen::Matrix3f r = Eigen::Matrix3f::Identity();
+  const Eigen::Matrix3f turn =
+      Eigen::AngleAxisf(float(2 * std::numbers::pi / 500), Eigen::Vector3f(0.3f, -0.5f, 0.81f).normalized()).toRotationMatrix();
+  for (int i = 0; i < 500; ++i) r = turn * r;
+  const double drift = (r.cast<double>() * r.cast<double>().transpose() - Eigen::Matrix3d::Identity()).norm();
+  ASSERT_GT(drift, 1e-6);
+  ASSERT_LT(drift, 1e-4);
+  p.pose.linear() = r;
+  p.pose.translation() = Eigen::Vector3f(0, 0, 8);  // standing on the floor: 15 mm of coil, 1 mm wire
+  s.parts.push_back(p);
+  const GraspToJudge across = top_down({0, 0, 8}, kY);
+  const Judgement j = judge_grasp(s, two_finger(), across);
+  EXPECT_GT(j.steps, 0) << j.reason;  // it reached physics
+  EXPECT_EQ(j.target, 0) << j.reason;
+  // A scaled pose is still refused.
+  s.parts[0].pose.linear() *= 1.001f;
+  EXPECT_THROW(judge_grasp(s, two_finger(), across), Error);
+}
+
 TEST(Judge, Bad_input_is_a_clear_error) {
   const GroundTruthScene s = scene_of({{30, 16, 16, {0, 0, 8}}});
   const GraspToJudge ok = top_down({0, 0, 8}, kY);

@@ -94,8 +94,9 @@ TEST(TrialReport, Rates_are_the_papers) {
   EXPECT_DOUBLE_EQ(*c.success_rate_multiple, 92.5);
   // Analytic agreement over picks and fails (not collisions): picks k < 37 agree when k < 40 (37),
   // fails 37 <= k < 90 agree when k >= 40 (50).
-  EXPECT_EQ(c.analytic_judged, 90);
-  EXPECT_EQ(c.analytic_agree, 87);
+  EXPECT_EQ(c.agreement.combined.total(), 90);
+  EXPECT_EQ(c.agreement.combined.both_success, 37);
+  EXPECT_EQ(c.agreement.combined.both_fail, 50);
   const TableRow& v = rows[1];
   EXPECT_EQ(v.no_grasp, 100);
   EXPECT_DOUBLE_EQ(*v.graspable_rate, 0.0);

@@ -249,6 +249,48 @@ TEST(Cli, Compare_kernels_exits_0_when_identical_and_2_for_bad_input) {
   expect_bad_input("compare-kernels -R 0", "repetitions");
 }
 
+TEST(Cli, Eval_writes_table_i_and_shards_merge_into_the_same_report) {
+  // 2 attempts on a 4-part pile, one attempt per unit, no graspable study: a few seconds.
+  const std::string run = "eval -q --gripper two_finger --parts nut --count 4 --refill-below 0 --attempts 2 "
+                          "--episode-attempts 1 --graspable-drops 0 --seed 5";
+  const fs::path one = scratch("eval_one"), s0 = scratch("eval_s0"), s1 = scratch("eval_s1"), merged = scratch("eval_merged");
+  for (const auto& d : {one, s0, s1, merged}) fs::remove_all(d);
+  const Outcome r = fge(run + " --out " + one.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"report.md", "report.csv", "report.json", "report.png", "attempts.csv", "records.json", "timing.md"})
+    EXPECT_TRUE(fs::exists(one / f)) << f;
+  EXPECT_NE(slurp(one / "report.md").find("| nut | two_finger |"), std::string::npos);
+  ASSERT_EQ(fge(run + " --shard 0/2 --out " + s0.string()).status, 0);
+  ASSERT_EQ(fge(run + " --shard 1/2 --threads 2 --out " + s1.string()).status, 0);
+  EXPECT_FALSE(fs::exists(s0 / "report.md")) << "a shard alone is not a report";
+  const Outcome m = fge("eval -q --merge " + s0.string() + " " + s1.string() + " --out " + merged.string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  for (const char* f : {"report.md", "report.csv", "report.json", "report.png", "attempts.csv", "records.json"})
+    EXPECT_EQ(slurp(one / f), slurp(merged / f)) << f;
+  // The same shard twice is not a whole run; an existing output is not overwritten silently.
+  expect_bad_input("eval -q --merge " + s0.string() + " " + s0.string() + " --out " + scratch("eval_bad").string(), s0.string());
+  expect_bad_input(run + " --out " + one.string(), one.string());
+}
+
+TEST(Cli, Eval_bad_input_gives_one_line_naming_it_and_status_2) {
+  const std::string out = " --out " + scratch("eval_bad_input").string();
+  expect_bad_input("eval --gripper two_finger --planner gqcnn" + out, "gqcnn");
+  expect_bad_input("eval --gripper two_finger --parts unobtainium" + out, "unobtainium");
+  expect_bad_input("eval --gripper /nonexistent/g.json" + out, "/nonexistent/g.json");
+  expect_bad_input("eval --gripper two_finger --grasps somewhere" + out, "--grasps");
+  expect_bad_input("eval --gripper two_finger --shard 2/2" + out, "--shard");
+  expect_bad_input("eval --gripper two_finger --attempts 0" + out, "--attempts");
+  expect_bad_input("eval --gripper two_finger --planner-cmd 'echo no placeholders'" + out, "--planner-cmd");
+  expect_bad_input("eval --gripper two_finger --sweep graspability.warp=1,2" + out, "--sweep graspability.warp");
+  expect_bad_input("eval --gripper two_finger --dataset /nonexistent/data" + out, "/nonexistent/data");
+  expect_bad_input("eval --gripper two_finger", "--out");
+  const fs::path judge_config = scratch("eval_bad_judge.json");
+  std::ofstream(judge_config) << R"({"dynamic_radius_mm": 20, "grip_strength": 30})";
+  expect_bad_input("eval --gripper two_finger --judge-config " + judge_config.string() + out, "grip_strength");
+  std::ofstream(judge_config) << R"({"dynamic_radius_mm": -5})";
+  expect_bad_input("eval --gripper two_finger --judge-config " + judge_config.string() + out, "dynamic_radius_mm");
+}
+
 TEST(Cli, Runs_on_the_real_arc_tote_frame_with_its_text_intrinsics) {
   const std::string dir = std::string(FGE_SHARED_DATA_DIR) + "/real/arc_suction_tote";
   if (!fs::exists(dir + "/test-image.depth.png")) GTEST_SKIP() << "shared data not present";

@@ -143,8 +143,10 @@ struct JudgeOptions {
   // A part counts as lifted when its centre of mass ends this share of the lift height higher.
   double lifted_share = 0.5;
   // Parts further than this from the grasp point (bounding sphere) stay fixed in the physics
-  // world: a lift does not disturb them, and the trial stays cheap in a full bin.
-  double dynamic_radius_mm = 80.0;
+  // world: a lift does not disturb them, and the trial stays cheap in a full bin. 20 mm covers
+  // what the shipped fingers reach (12 + 5 mm from the centre); 80 (before session 2) woke
+  // nearly the whole bin for the same verdicts (analysis/README.md, "Judge speed").
+  double dynamic_radius_mm = 20.0;
 
   // Two-finger.
   double grip_force_n = 20.0;             // the cap of the closing motor (per finger)

@@ -71,6 +71,7 @@ struct AnalyticAgreement {
   AgreementCounts seal;    // the grasps with a seal score: seal score > 0
   AgreementCounts wrench;  // the grasps with a wrench score: wrench score > 0
   void add(const Judgement& judgement);
+  void add(bool picked, const AnalyticScores& scores);  // e.g. from a trial's attempt record
   void merge(const AnalyticAgreement& other);
 };
 

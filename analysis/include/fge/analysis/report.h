@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fge/analysis/judge_metrics.h"
 #include "fge/analysis/trials.h"
 
 namespace fge::analysis {
@@ -35,8 +36,9 @@ struct TableRow {
   double multiple_rate = 0;          // % multiple picks
   std::optional<double> success_rate;           // 100 * grasping / graspable
   std::optional<double> success_rate_multiple;  // 100 * (grasping + multiple) / graspable
-  int analytic_judged = 0;           // attempts that reached the judge
-  int analytic_agree = 0;            // ... whose analytic verdict agrees with the physics outcome
+  // Physics outcome against the analytic metrics, over the attempts that reached physics (picks
+  // and fails; a collision never does).
+  AnalyticAgreement agreement;
 };
 
 // Everything a report is made of. `config` is to_json(TrialConfig); `command` the command line
