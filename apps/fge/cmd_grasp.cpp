@@ -1,5 +1,6 @@
 // `fge grasp`: one depth map in, ranked grasps (grasps.json) and a picture (overlay.png) out.
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -26,7 +27,7 @@ using pipeline::PipelineConfig;
 
 struct GraspOptions {
   std::string depth, camera, gripper = "two_finger", out, config, calibration, workspace_mask, background, dump_maps;
-  std::string workspace, range8;
+  std::string workspace, range8, tau;
   // Flags bound to a configuration holding the defaults (shown in --help); a flag given on the
   // command line overrides the configuration file (`overrides`), one not given leaves it alone.
   PipelineConfig flags;
@@ -72,7 +73,12 @@ void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
 PipelineConfig grasp_config(const GraspOptions& o) {
   PipelineConfig config = o.config.empty() ? PipelineConfig{} : pipeline::load_pipeline_config(o.config);
   for (const auto& apply : o.overrides) apply(config);
-  if (!o.workspace.empty()) config.segmentation.workspace = parse_rect(o.workspace, "--workspace");
+  if (o.workspace == "auto" || o.workspace == "full") {
+    config.segmentation.workspace = {};
+    config.segmentation.workspace_auto = o.workspace == "auto";
+  } else if (!o.workspace.empty()) {
+    config.segmentation.workspace = parse_rect(o.workspace, "--workspace");
+  }
   if (!o.workspace_mask.empty()) config.segmentation.workspace_mask_path = o.workspace_mask;
   if (!o.background.empty()) config.height_map.background_path = o.background;
   pipeline::validate(config);
@@ -131,6 +137,8 @@ void write_outputs(const GraspOptions& o, const PipelineConfig& config, const Gr
   write_overlay(r, (out / "overlay.png").string());
   // Timings vary run to run, so they stay out of grasps.json.
   write_json({{"height_map_ms", r.times.height_map_ms},
+              {"noise_ms", r.times.noise_ms},
+              {"container_ms", r.times.container_ms},
               {"gripper_ms", r.times.gripper_ms},
               {"segmentation_ms", r.times.segmentation_ms},
               {"graspability_ms", r.times.graspability_ms},
@@ -146,6 +154,15 @@ void print_summary(const GraspOptions& o, const PipelineConfig& config, const Gr
             << ", gripper " << in.gripper.name << " (" << r.gripper.orientations() << " orientations, " << r.pitch_mm
             << " mm/px), kernel " << config.graspability.kernel << ": " << r.segmentation.candidates.size()
             << " candidates, " << r.grasps.size() << " grasps in " << r.times.total_ms << " ms\n";
+  for (const std::string& w : r.warnings) std::cout << "warning: " << w << "\n";
+  std::cout << "workspace: " << r.workspace_source << "; heights from the " << r.height_map.reference << "\n";
+  if (r.noise.valid)
+    std::cout << "noise: sigma " << r.segmentation.noise_sigma_mm << " mm at " << r.pitch_mm * in.depth.camera.fx
+              << " mm, quantisation step " << r.noise.quantisation_step_mm << " mm; tau "
+              << r.segmentation.edge_threshold_mm << " mm, plane tolerance " << r.segmentation.plane_rms_tolerance_mm
+              << " mm\n";
+  else
+    std::cout << "noise: not estimated (" << r.noise.message << "); noise-free defaults used\n";
   if (!r.grasps.empty()) {
     const pipeline::Grasp& g = r.grasps.front();
     std::cout << "best: pixel (" << g.x << ", " << g.y << "), theta " << g.theta << " rad, score " << g.score
@@ -209,7 +226,9 @@ void add_grasp_command(CLI::App& app) {
   cmd->add_option("--calibration", o->calibration,
                   "Hand-eye calibration JSON {R_sh, t_sh (mm), theta_offset (rad)}; identity by default");
   cmd->add_option("--workspace", o->workspace,
-                  "Candidates only from this rectangle x,y,w,h (px); everything still counts for collisions");
+                  "Candidates only from: auto (default: the container found in the depth, else the whole\n"
+                  "frame), full (the whole frame) or the rectangle x,y,w,h (px); everything still counts\n"
+                  "for collisions");
   cmd->add_option("--workspace-mask", o->workspace_mask, "Candidates only where this PNG is non-zero (the bin's inside)");
   cmd->add_option("--background", o->background,
                   "Depth frame of the empty bin (same camera and format): heights are measured from it\n"
@@ -243,8 +262,13 @@ void add_grasp_command(CLI::App& app) {
               "Depth of the reference plane (bin floor), mm (0 = a high percentile of valid depth)");
   config_flag(cmd, f, "--working-distance", [](C& c) -> auto& { return c.working_distance_mm; },
               "Nominal distance for the pixel pitch, mm (0 = median valid depth)");
-  config_flag(cmd, f, "--tau", [](C& c) -> auto& { return c.segmentation.edge_threshold_mm; },
-              "Edge threshold: height step between neighbours that separates segments, mm");
+  cmd->add_option("--tau", o->tau,
+                  "Edge threshold: height step between neighbours that separates segments, mm, or auto\n"
+                  "(derived from the frame's noise, at least 2 mm)")
+      ->default_str("auto");
+  o->overrides.push_back([o](C& c) {
+    if (!o->tau.empty()) c.segmentation.edge_threshold_mm = pipeline::parse_auto(o->tau, "--tau");
+  });
   config_flag(cmd, f, "--min-area", [](C& c) -> auto& { return c.segmentation.min_area_px; },
               "Smallest candidate segment, px");
   config_flag(cmd, f, "--sigma", [](C& c) -> auto& { return c.graspability.gaussian_sigma; },

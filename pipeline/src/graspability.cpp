@@ -251,7 +251,7 @@ void validate(const GraspabilityConfig& c) {
   if (!(c.contact_min_share >= 0) || !(c.contact_min_share <= 1))
     throw Error("--contact-share", "must lie in [0, 1] (a share of the contact region), got " + fmt(c.contact_min_share));
   if (!std::isfinite(c.floor_clearance_mm)) throw Error("graspability.floor_clearance_mm", "must be finite");
-  if (!(c.vacuum_max_plane_rms_mm >= 0) || !(c.vacuum_max_tilt_deg >= 0) || !std::isfinite(c.vacuum_max_plane_rms_mm) ||
+  if ((c.vacuum_max_plane_rms_mm && !(*c.vacuum_max_plane_rms_mm >= 0)) || !(c.vacuum_max_tilt_deg >= 0) ||
       !std::isfinite(c.vacuum_max_tilt_deg))
     throw Error("graspability.vacuum_*", "limits must be non-negative");
   kernels::find_kernel(c.kernel);
@@ -269,7 +269,7 @@ nlohmann::json to_json(const GraspabilityConfig& c) {
           {"floor_clearance_mm", c.floor_clearance_mm},
           {"tie_tolerance", c.tie_tolerance},
           {"contact_min_share", c.contact_min_share},
-          {"vacuum_max_plane_rms_mm", c.vacuum_max_plane_rms_mm},
+          {"vacuum_max_plane_rms_mm", auto_to_json(c.vacuum_max_plane_rms_mm)},
           {"vacuum_max_tilt_deg", c.vacuum_max_tilt_deg}};
 }
 
@@ -287,9 +287,13 @@ void from_json(const nlohmann::json& j, GraspabilityConfig& c, const std::string
       .read("floor_clearance_mm", c.floor_clearance_mm)
       .read("tie_tolerance", c.tie_tolerance)
       .read("contact_min_share", c.contact_min_share)
-      .read("vacuum_max_plane_rms_mm", c.vacuum_max_plane_rms_mm)
       .read("vacuum_max_tilt_deg", c.vacuum_max_tilt_deg);
+  read_auto(r, "vacuum_max_plane_rms_mm", c.vacuum_max_plane_rms_mm);
   r.finish();
+}
+
+double vacuum_flatness_limit_mm(const GraspabilityConfig& config, const Candidate& c) {
+  return config.vacuum_max_plane_rms_mm.value_or(auto_vacuum_flatness_mm(c.noise_sigma_mm));
 }
 
 double gaussian_sigma_px(const GraspabilityConfig& c, const GripperModel& gripper) {
@@ -338,8 +342,10 @@ CandidateSearch candidate_search(const Candidate& c, const GripperModel& gripper
 
 std::string skip_reason(const Candidate& c, const GripperModel& gripper, const GraspabilityConfig& config) {
   if (gripper.description.target != TargetFunction::vacuum) return "";
-  if (config.vacuum_max_plane_rms_mm > 0 && c.plane_rms_mm > config.vacuum_max_plane_rms_mm)
-    return "not flat enough for a pad: plane RMS " + std::to_string(c.plane_rms_mm) + " mm";
+  const double flatness = vacuum_flatness_limit_mm(config, c);
+  if (flatness > 0 && c.plane_rms_mm > flatness)
+    return "not flat enough for a pad: plane RMS " + std::to_string(c.plane_rms_mm) + " mm > " +
+           std::to_string(flatness) + " mm";
   if (config.vacuum_max_tilt_deg > 0 && c.tilt_deg > config.vacuum_max_tilt_deg)
     return "face tilted " + std::to_string(c.tilt_deg) + " degrees";
   return "";

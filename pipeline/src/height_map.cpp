@@ -210,6 +210,25 @@ void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config
   }
   const int valid_count = static_cast<int>(count);  // collect_valid counted the same test
   map.valid_count = valid_count;
+  map.model = HeightModel{0, 0, -1, map.reference_depth_mm};
+  map.reference = config.background ? "background" : "depth";
+}
+
+void heights_from_plane(const Image<float>& depth_mm, const CameraIntrinsics& camera, const Eigen::Vector3d& normal,
+                        double offset, HeightMap& map) {
+  if (map.height.size() != depth_mm.size()) throw Error("depth", "height map and depth differ in size");
+  map.model = HeightModel{normal.x() / camera.fx, normal.y() / camera.fy,
+                          normal.z() - normal.x() * camera.cx / camera.fx - normal.y() * camera.cy / camera.fy, offset};
+  map.reference = "floor plane";
+  const float a = static_cast<float>(map.model.a), b = static_cast<float>(map.model.b),
+              c = static_cast<float>(map.model.c), d = static_cast<float>(map.model.d);
+  for (int y = 0; y < depth_mm.height(); ++y) {
+    const float* z = depth_mm.row(y);
+    const std::uint8_t* ok = map.valid.row(y);
+    float* h = map.height.row(y);
+    const float row = b * y + c;
+    for (int x = 0; x < depth_mm.width(); ++x) h[x] = ok[x] ? z[x] * (a * x + row) + d : 0.0f;
+  }
 }
 
 }  // namespace fge::pipeline

@@ -53,6 +53,14 @@ void write_overlay(const PipelineResult& r, const std::string& path) {
         for (int k = 0; k < 3; ++k) p[k] = static_cast<std::uint8_t>((p[k] + sky[k]) / 2);
       }
   }
+  // The container's inside, when the auto workspace found one: magenta outline.
+  if (r.container.found && !r.segmentation.workspace.empty()) {
+    cv::Mat inside(H, W, CV_8UC1, const_cast<std::uint8_t*>(r.segmentation.workspace.data()));
+    cv::Mat copy = inside.clone();
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(copy, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cv::drawContours(image, contours, -1, cv::Scalar(255, 0, 255), 2);
+  }
   // Candidate outlines, thin yellow, so a reader sees what the segmentation found.
   for (const Candidate& c : r.segmentation.candidates) {
     cv::Mat region(H, W, CV_8UC1, cv::Scalar(0));

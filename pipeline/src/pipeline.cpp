@@ -24,6 +24,8 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
 nlohmann::json to_json(const PipelineConfig& c) {
   return {{"depth", to_json(c.depth)},
           {"height_map", to_json(c.height_map)},
+          {"noise", to_json(c.noise)},
+          {"container", to_json(c.container)},
           {"segmentation", to_json(c.segmentation)},
           {"graspability", to_json(c.graspability)},
           {"working_distance_mm", c.working_distance_mm}};
@@ -33,6 +35,8 @@ void from_json(const nlohmann::json& j, PipelineConfig& c, const std::string& so
   json::ObjectReader r(j, source);
   if (const auto* v = r.find("depth")) from_json(*v, c.depth, source);
   if (const auto* v = r.find("height_map")) from_json(*v, c.height_map, source);
+  if (const auto* v = r.find("noise")) from_json(*v, c.noise, source);
+  if (const auto* v = r.find("container")) from_json(*v, c.container, source);
   if (const auto* v = r.find("segmentation")) from_json(*v, c.segmentation, source);
   if (const auto* v = r.find("graspability")) from_json(*v, c.graspability, source);
   r.read("working_distance_mm", c.working_distance_mm);
@@ -56,6 +60,8 @@ void validate(const PipelineConfig& c) {
     throw Error("--depth-scale", "must be a positive number of mm per unit");
   if (c.depth.float_unit != "m" && c.depth.float_unit != "mm")
     throw Error("--depth-unit", "must be m or mm, not \"" + c.depth.float_unit + "\"");
+  validate(c.noise);
+  validate(c.container);
   validate(c.segmentation);
   validate(c.graspability);
 }
@@ -89,7 +95,7 @@ GraspDepth grasp_depth(const Image<float>& depth_mm, const HeightMap& map, const
       if (map.valid(px, py) && map.height(px, py) >= h) depths.push_back(depth_mm(px, py));
     }
   if (!depths.empty()) return {median(std::move(depths)), "contact region"};
-  return {map.reference_depth_mm - candidate.height_at(x, y), "surface fit"};
+  return {map.model.depth_at(x, y, candidate.height_at(x, y)), "surface fit"};
 }
 
 std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, const Segmentation& segmentation,
@@ -127,6 +133,9 @@ struct GraspPlanner::State {
   HandEyeCalibration calibration;
   PipelineResult result;
   HeightMapScratch height_scratch;
+  NoiseScratch noise_scratch;
+  ContainerScratch container_scratch;
+  Image<std::uint8_t> container_inside;
   SegmentationScratch segmentation_scratch;
   // Prepared for result.gripper (at model_pitch) and evaluator_size; null until the first frame.
   std::unique_ptr<GraspabilityEvaluator> evaluator;
@@ -181,8 +190,48 @@ const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const Cam
                              " mm, which is implausible: depth must be in mm (metres? multiply by 1000; 16-bit? "
                              "check the depth scale)");
   r.times.height_map_ms = elapsed_ms(t0);
+  r.warnings.clear();
+  {
+    const double pixels = static_cast<double>(depth_mm.width()) * depth_mm.height();
+    const double invalid = 1.0 - r.height_map.valid_count / pixels;
+    if (invalid >= 0.9)
+      r.warnings.push_back(std::to_string(static_cast<int>(std::lround(100 * invalid))) +
+                           " % of the pixels have no measurement: the sensor saw little (out of its working range, "
+                           "dark or specular material), or the depth unit or scale is wrong");
+  }
 
   auto t = std::chrono::steady_clock::now();
+  estimate_noise(depth_mm, camera, config.noise, r.noise, s.noise_scratch);
+  r.times.noise_ms = elapsed_ms(t);
+
+  // The workspace: given (mask, rectangle), the whole image, or the container found in the frame.
+  t = std::chrono::steady_clock::now();
+  const Image<std::uint8_t>* workspace = &workspace_mask;
+  r.container = Container{};
+  if (!workspace_mask.empty()) {
+    r.workspace_source = "mask";
+  } else if (!config.segmentation.workspace.empty()) {
+    r.workspace_source = "rectangle";
+  } else if (!config.segmentation.workspace_auto) {
+    r.workspace_source = "full";
+  } else {
+    find_container(s.noise_scratch.patches, r.noise.sigma_at(r.height_map.median_depth_mm), config.container,
+                   r.container, s.container_scratch);
+    if (r.container.found) {
+      container_inside(depth_mm, camera, r.container, config.container, s.container_inside);
+      workspace = &s.container_inside;
+      r.workspace_source = "container";
+      // Heights above the fitted floor (an oblique camera needs no background frame); a
+      // background frame, when given, still wins.
+      if (!config.height_map.background)
+        heights_from_plane(depth_mm, camera, r.container.floor.normal, r.container.floor.offset, r.height_map);
+    } else {
+      r.workspace_source = "full (" + r.container.message + ")";
+    }
+  }
+  r.times.container_ms = elapsed_ms(t);
+
+  t = std::chrono::steady_clock::now();
   const double z_nominal = config.working_distance_mm > 0 ? config.working_distance_mm : r.height_map.median_depth_mm;
   r.pitch_mm = z_nominal / camera.fx;
   // The model depends only on (gripper, pitch, N): reuse it while the pitch is bit-identical.
@@ -199,7 +248,8 @@ const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const Cam
   r.times.gripper_ms = elapsed_ms(t);
 
   t = std::chrono::steady_clock::now();
-  segment(r.height_map, config.segmentation, workspace_mask, r.pitch_mm, r.segmentation, s.segmentation_scratch);
+  segment(r.height_map, config.segmentation, *workspace, r.pitch_mm, r.segmentation, s.segmentation_scratch,
+          &r.noise, z_nominal);
   r.times.segmentation_ms = elapsed_ms(t);
 
   t = std::chrono::steady_clock::now();
@@ -253,7 +303,7 @@ nlohmann::json grasps_to_json(const std::vector<Grasp>& grasps) {
   return out;
 }
 
-nlohmann::json candidates_to_json(const PipelineResult& r) {
+nlohmann::json candidates_to_json(const PipelineResult& r, const PipelineConfig& config) {
   nlohmann::json out = nlohmann::json::array();
   for (std::size_t k = 0; k < r.segmentation.candidates.size(); ++k) {
     const Candidate& c = r.segmentation.candidates[k];
@@ -268,6 +318,8 @@ nlohmann::json candidates_to_json(const PipelineResult& r) {
                    {"plane_rms_mm", c.plane_rms_mm},
                    {"fit_rms_mm", c.fit_rms_mm},
                    {"tilt_deg", c.tilt_deg},
+                   {"noise_sigma_mm", c.noise_sigma_mm},
+                   {"vacuum_max_plane_rms_mm", vacuum_flatness_limit_mm(config.graspability, c)},
                    {"graspable", g.found},
                    {"skipped", g.skipped},
                    {"score", g.score}});
@@ -289,7 +341,36 @@ nlohmann::json result_to_json(const PipelineResult& r, const CameraIntrinsics& c
   doc["reference_depth_mm"] = r.height_map.reference_depth_mm;
   doc["valid_pixels"] = r.height_map.valid_count;
   doc["regions"] = r.segmentation.region_count;
-  doc["candidates"] = candidates_to_json(r);
+  doc["workspace"] = r.workspace_source;
+  doc["warnings"] = r.warnings;
+  {
+    // The inside's extent, for readers (the region itself is outlined in the overlay).
+    const Image<std::uint8_t>& w = r.segmentation.workspace;
+    int x0 = w.width(), y0 = w.height(), x1 = -1, y1 = -1, pixels = 0;
+    for (int y = 0; y < w.height(); ++y)
+      for (int x = 0; x < w.width(); ++x)
+        if (w(x, y)) {
+          ++pixels;
+          x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        }
+    doc["workspace_pixels"] = pixels;
+    doc["workspace_bounds"] = pixels ? nlohmann::json{x0, y0, x1 - x0 + 1, y1 - y0 + 1} : nlohmann::json(nullptr);
+  }
+  doc["container"] = to_json(r.container);
+  doc["height_reference"] = r.height_map.reference;
+  // The frame's noise and what the auto tolerances became ("auto" = derived from it).
+  doc["noise"] = to_json(r.noise);
+  auto used = [](const AutoMm& configured, double value) {
+    return nlohmann::json{{"value", value}, {"source", configured ? "fixed" : "auto"}};
+  };
+  doc["front_end"] = {
+      {"noise_sigma_mm", r.segmentation.noise_sigma_mm},
+      {"edge_threshold_mm", used(config.segmentation.edge_threshold_mm, r.segmentation.edge_threshold_mm)},
+      {"plane_rms_tolerance_mm", used(config.segmentation.plane_rms_tolerance_mm, r.segmentation.plane_rms_tolerance_mm)},
+      {"vacuum_max_plane_rms_mm",
+       used(config.graspability.vacuum_max_plane_rms_mm,
+            config.graspability.vacuum_max_plane_rms_mm.value_or(auto_vacuum_flatness_mm(r.segmentation.noise_sigma_mm)))}};
+  doc["candidates"] = candidates_to_json(r, config);
   doc["grasps"] = grasps_to_json(r.grasps);
   return doc;
 }

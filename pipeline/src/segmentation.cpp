@@ -19,12 +19,13 @@ using RegionStats = SegmentationScratch::Region;
 using Run = SegmentationScratch::Run;
 
 void validate(const SegmentationConfig& c) {
-  if (!(c.edge_threshold_mm > 0) || !std::isfinite(c.edge_threshold_mm))
-    throw Error("--tau", "edge threshold must be a positive number of mm");
+  if (c.edge_threshold_mm && (!(*c.edge_threshold_mm > 0) || !std::isfinite(*c.edge_threshold_mm)))
+    throw Error("--tau", "edge threshold must be a positive number of mm (or auto)");
   if (c.min_area_px < 1) throw Error("--min-area", "must be at least 1 pixel");
   if (c.max_candidates < 1) throw Error("--candidates", "K must be at least 1");
   if (!std::isfinite(c.min_height_mm)) throw Error("--min-height", "must be finite");
-  if (!(c.plane_rms_tolerance_mm > 0)) throw Error("segmentation.plane_rms_tolerance_mm", "must be positive");
+  if (c.plane_rms_tolerance_mm && !(*c.plane_rms_tolerance_mm > 0))
+    throw Error("segmentation.plane_rms_tolerance_mm", "must be positive (or auto)");
   if (!(c.surface_percentile >= 0 && c.surface_percentile < 100))
     throw Error("--surface-percentile", "must lie in [0, 100)");
 }
@@ -36,39 +37,48 @@ double Candidate::height_at(double x, double y) const {
 }
 
 nlohmann::json to_json(const SegmentationConfig& c) {
-  return {{"edge_threshold_mm", c.edge_threshold_mm},
+  return {{"edge_threshold_mm", auto_to_json(c.edge_threshold_mm)},
           {"min_area_px", c.min_area_px},
           {"max_candidates", c.max_candidates},
           {"min_height_mm", c.min_height_mm},
-          {"plane_rms_tolerance_mm", c.plane_rms_tolerance_mm},
+          {"plane_rms_tolerance_mm", auto_to_json(c.plane_rms_tolerance_mm)},
           {"surface_percentile", c.surface_percentile},
-          {"workspace", {c.workspace.x, c.workspace.y, c.workspace.width, c.workspace.height}},
+          {"workspace", !c.workspace.empty() ? nlohmann::json{c.workspace.x, c.workspace.y, c.workspace.width,
+                                                               c.workspace.height}
+                                              : nlohmann::json(c.workspace_auto ? "auto" : "full")},
           {"workspace_mask", c.workspace_mask_path}};
 }
 
 void from_json(const nlohmann::json& j, SegmentationConfig& c, const std::string& source) {
   json::ObjectReader r(j, source, "segmentation");
-  r.read("edge_threshold_mm", c.edge_threshold_mm)
-      .read("min_area_px", c.min_area_px)
+  read_auto(r, "edge_threshold_mm", c.edge_threshold_mm);
+  read_auto(r, "plane_rms_tolerance_mm", c.plane_rms_tolerance_mm);
+  r.read("min_area_px", c.min_area_px)
       .read("max_candidates", c.max_candidates)
       .read("min_height_mm", c.min_height_mm)
-      .read("plane_rms_tolerance_mm", c.plane_rms_tolerance_mm)
       .read("surface_percentile", c.surface_percentile)
       .read("workspace_mask", c.workspace_mask_path);
   if (const json::Json* w = r.find("workspace")) {
     const std::string path = r.path("workspace");
-    if (!w->is_array() || w->size() != 4) throw Error(json::describe(source, path), "must be [x, y, w, h]");
+    if (w->is_string() && (*w == "auto" || *w == "full")) {
+      c.workspace = {};
+      c.workspace_auto = *w == "auto";
+    } else {
+    if (!w->is_array() || w->size() != 4)
+      throw Error(json::describe(source, path), "must be \"auto\", \"full\" or [x, y, w, h]");
     c.workspace = {json::to_int((*w)[0], source, path + "[0]"), json::to_int((*w)[1], source, path + "[1]"),
                    json::to_int((*w)[2], source, path + "[2]"), json::to_int((*w)[3], source, path + "[3]")};
+    }
   }
   r.finish();
 }
 
 Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
-                     const Image<std::uint8_t>& workspace_mask, double pitch_mm) {
+                     const Image<std::uint8_t>& workspace_mask, double pitch_mm, const NoiseEstimate* noise,
+                     double working_depth_mm) {
   Segmentation seg;
   SegmentationScratch scratch;
-  segment(map, config, workspace_mask, pitch_mm, seg, scratch);
+  segment(map, config, workspace_mask, pitch_mm, seg, scratch, noise, working_depth_mm);
   return seg;
 }
 
@@ -294,17 +304,27 @@ Candidate describe_candidate(const HeightMap& map, const SegmentationConfig& con
 }  // namespace
 
 void segment(const HeightMap& map, const SegmentationConfig& config, const Image<std::uint8_t>& workspace_mask,
-             double pitch_mm, Segmentation& seg, SegmentationScratch& scratch) {
+             double pitch_mm, Segmentation& seg, SegmentationScratch& scratch, const NoiseEstimate* noise,
+             double working_depth_mm) {
   validate(config);
   const int W = map.height.width(), H = map.height.height();
   seg.candidates.clear();
+  // Stage 0: the tolerances, fixed or derived from the noise.
+  const bool have_noise = noise && noise->valid;
+  seg.noise_sigma_mm = have_noise ? noise->sigma_at(working_depth_mm) : 0.0;
+  const double step = have_noise ? noise->quantisation_step_mm : 0.0;
+  seg.edge_threshold_mm = config.edge_threshold_mm.value_or(auto_edge_threshold_mm(seg.noise_sigma_mm, step));
+  seg.plane_rms_tolerance_mm = config.plane_rms_tolerance_mm.value_or(auto_plane_rms_tolerance_mm(seg.noise_sigma_mm));
   resolve_workspace(config, workspace_mask, W, H, seg.workspace);
-  find_inner_runs(map, seg.workspace, static_cast<float>(config.edge_threshold_mm), scratch);
+  find_inner_runs(map, seg.workspace, static_cast<float>(seg.edge_threshold_mm), scratch);
   seg.region_count = label_regions(map, scratch, seg.labels);
   rank_regions(config, config.min_height_mm, scratch);
   for (int label : scratch.order) {
-    seg.candidates.push_back(describe_candidate(map, config, config.plane_rms_tolerance_mm, pitch_mm, label, scratch));
-    seg.candidates.back().id = static_cast<int>(seg.candidates.size()) - 1;
+    seg.candidates.push_back(describe_candidate(map, config, seg.plane_rms_tolerance_mm, pitch_mm, label, scratch));
+    Candidate& c = seg.candidates.back();
+    c.id = static_cast<int>(seg.candidates.size()) - 1;
+    if (have_noise)
+      c.noise_sigma_mm = noise->sigma_at(map.model.depth_at(c.centroid.x(), c.centroid.y(), c.mean_height_mm));
   }
 }
 

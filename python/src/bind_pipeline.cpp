@@ -344,7 +344,7 @@ workspace, graspable, gripper_model masks) only when the frame was planned with 
           },
           "Ranked grasps, best first: a list of dicts with the fields of grasps.json's \"grasps\".")
       .def_property_readonly(
-          "candidates", [](const Result& self) { return from_json(pipeline::candidates_to_json(self.r)); },
+          "candidates", [](const Result& self) { return from_json(pipeline::candidates_to_json(self.r, self.setup->config)); },
           "One dict per candidate segment, as grasps.json's \"candidates\".")
       .def("to_json",
            [](const Result& self) {

@@ -300,6 +300,63 @@ TEST(Cli, Runs_on_the_real_arc_tote_frame_with_its_text_intrinsics) {
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "grasps.json"));
   EXPECT_GE(j.at("candidates").size(), 1u);
+  EXPECT_EQ(j.at("front_end").at("edge_threshold_mm").at("source"), "fixed");
+  EXPECT_EQ(j.at("front_end").at("edge_threshold_mm").at("value"), 4.0);
+}
+
+// Issue 11: the real frame out of the box -- no background, no workspace, no tuning.
+TEST(Cli, Arc_tote_frame_out_of_the_box_finds_the_tote_and_grasps_only_objects) {
+  const std::string dir = std::string(FGE_SHARED_DATA_DIR) + "/real/arc_suction_tote";
+  if (!fs::exists(dir + "/test-image.depth.png")) GTEST_SKIP() << "shared data not present";
+  const fge::CameraIntrinsics camera = fge::load_camera(dir + "/test-camera-intrinsics.txt");
+  fge::pipeline::DepthInputConfig dc;
+  dc.depth_scale = 0.1;
+  const fge::Image<float> depth = fge::pipeline::load_depth(dir + "/test-image.depth.png", camera, dc);
+  const fge::Image<float> empty = fge::pipeline::load_depth(dir + "/test-background.depth.png", camera, dc);
+  for (const char* gripper : {"vacuum", "two_finger"}) {
+    const fs::path out = scratch(std::string("arc_auto_") + gripper);
+    const Outcome r = fge(std::string("grasp --gripper ") + gripper + " --depth " + dir + "/test-image.depth.png --camera " +
+                          dir + "/test-camera-intrinsics.txt --depth-scale 0.1 --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(slurp(out / "grasps.json"));
+    EXPECT_EQ(j.at("workspace"), "container") << j.at("container").dump();
+    EXPECT_EQ(j.at("height_reference"), "floor plane");
+    EXPECT_EQ(j.at("front_end").at("edge_threshold_mm").at("source"), "auto");
+    EXPECT_TRUE(j.at("noise").at("valid"));
+    // The tote's inner faces, read off the frame: side walls beyond x = 150 and x = 500 at the
+    // bottom row, the far wall above row 60. The found inside stays within them and covers most
+    // of the tote's middle.
+    const auto b = j.at("workspace_bounds");
+    EXPECT_GE(b[0].get<int>(), 150);
+    EXPECT_LE(b[0].get<int>() + b[2].get<int>(), 500);
+    EXPECT_GE(b[1].get<int>(), 60);
+    EXPECT_GT(j.at("workspace_pixels").get<int>(), 220 * 300 / 2);
+    // Every grasp on an object: at least 10 mm in front of the empty tote there (so not on a wall,
+    // the rim or the floor).
+    ASSERT_GE(j.at("grasps").size(), 1u) << gripper;
+    for (const auto& g : j.at("grasps")) {
+      const int x = g.at("pixel")[0], y = g.at("pixel")[1];
+      EXPECT_GT(empty(x, y), 0.0f) << gripper << " grasp " << g.at("rank") << " at " << x << "," << y;
+      EXPECT_GT(empty(x, y) - depth(x, y), 10.0f) << gripper << " grasp " << g.at("rank") << " at " << x << "," << y;
+    }
+    EXPECT_GT(fs::file_size(out / "overlay.png"), 1000u);
+  }
+}
+
+TEST(Cli, A_frame_mostly_without_measurement_says_so) {
+  fge::pipeline::SyntheticScene s = fge::pipeline::builtin_scene();
+  fge::Image<float> depth = fge::pipeline::render_depth(s);
+  for (int y = 0; y < depth.height(); ++y)
+    for (int x = 0; x < depth.width(); ++x)
+      if (x % 11 != 0) depth(x, y) = 0.0f;  // 91 % invalid
+  const fs::path in = scratch("sparse.png"), cam = scratch("sparse_camera.json"), out = scratch("sparse_out");
+  fge::pipeline::save_depth_png16(depth, 0.1, in.string());
+  fge::save_camera(s.camera, cam.string());
+  const Outcome r = fge("grasp --depth " + in.string() + " --camera " + cam.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("warning: 91 % of the pixels have no measurement"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "grasps.json"));
+  ASSERT_EQ(j.at("warnings").size(), 1u);
 }
 
 }  // namespace

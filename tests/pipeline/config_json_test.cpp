@@ -27,7 +27,7 @@ TEST(ConfigJson, Front_end_sections_are_strict_and_name_the_key) {
   EXPECT_EQ(error_of(R"({"segmentation": {"min_area_px": 8.5}})"),
             "cfg.json: segmentation.min_area_px: must be a whole number");
   EXPECT_EQ(error_of(R"({"segmentation": {"edge_threshold_mm": "big"}})").rfind("cfg.json: segmentation.edge_threshold_mm", 0), 0u);
-  EXPECT_EQ(error_of(R"({"segmentation": {"workspace": [1, 2, 3]}})"), "cfg.json: segmentation.workspace: must be [x, y, w, h]");
+  EXPECT_EQ(error_of(R"({"segmentation": {"workspace": [1, 2, 3]}})"), "cfg.json: segmentation.workspace: must be \"auto\", \"full\" or [x, y, w, h]");
   EXPECT_EQ(error_of(R"({"segmentation": {"workspace": [1, 2, 3, 4.5]}})"),
             "cfg.json: segmentation.workspace[3]: must be a whole number");
   EXPECT_EQ(error_of(R"({"height_map": {"reference_depth_mm": true}})"),

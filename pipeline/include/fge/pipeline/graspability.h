@@ -50,8 +50,9 @@ struct GraspabilityConfig {
   // contact_min_count. 0 = t_min alone (the paper). In [0, 1]; multi-finger grippers only.
   double contact_min_share = 0.0;
   // Vacuum: a pad needs a flat face. Candidates whose plane fit is worse than this RMS (mm), or
-  // tilted more than max_tilt_deg, are skipped (0 = no limit).
-  double vacuum_max_plane_rms_mm = 0.5;
+  // tilted more than max_tilt_deg, are skipped (0 = no limit). auto (the default): per candidate,
+  // auto_vacuum_flatness_mm of the noise at its depth (noise.h; 0.5 mm on a noise-free frame).
+  AutoMm vacuum_max_plane_rms_mm;
   double vacuum_max_tilt_deg = 50.0;
   // Keep each candidate's "graspable anywhere" map (for the overlay).
   bool keep_maps = true;
@@ -66,6 +67,9 @@ nlohmann::json to_json(const GraspabilityConfig& c);
 void from_json(const nlohmann::json& j, GraspabilityConfig& c, const std::string& source);
 // Throws fge::Error naming the flag of the first nonsense value (including an unknown kernel).
 void validate(const GraspabilityConfig& c);
+// The vacuum flatness limit for one candidate: the configured one, or (auto) derived from the
+// noise at the candidate's depth.
+double vacuum_flatness_limit_mm(const GraspabilityConfig& config, const Candidate& c);
 
 // The Gaussian's sigma in pixels for this gripper model (its pitch and contact width); throws
 // fge::Error("--sigma", ...) when it exceeds 100 px.

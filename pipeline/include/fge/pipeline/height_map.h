@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
+#include "fge/core/camera.h"
 #include "fge/core/image.h"
 
 namespace fge::pipeline {
@@ -31,10 +33,20 @@ struct HeightMapConfig {
 nlohmann::json to_json(const HeightMapConfig& c);
 void from_json(const nlohmann::json& j, HeightMapConfig& c, const std::string& source);
 
+// How height and depth relate at pixel (x, y): height = z (a x + b y + c) + d. From the reference
+// depth: a = b = 0, c = -1, d = z_ref; from a fitted floor plane n . P + d = 0: a = n_x / f_x,
+// b = n_y / f_y, c = n_z - n_x c_x / f_x - n_y c_y / f_y (the plane's signed distance of z r).
+struct HeightModel {
+  double a = 0, b = 0, c = -1, d = 0;
+  double depth_at(double x, double y, double height) const { return (height - d) / (a * x + b * y + c); }
+};
+
 struct HeightMap {
   Image<float> height;          // mm above the reference plane; meaningless where !valid
   Image<std::uint8_t> valid;    // 1 = measured
   double reference_depth_mm = 0.0;
+  HeightModel model;            // how heights were measured (background heights: the reference plane's)
+  std::string reference = "depth";  // "depth" (reference_depth_mm), "background", "floor plane"
   double median_depth_mm = 0.0;  // fge::median of the valid depths: the default working distance for the pitch
   int valid_count = 0;
 };
@@ -51,6 +63,11 @@ struct HeightMapScratch {
 // `scratch`) are reused when the size is unchanged.
 void make_height_map(const Image<float>& depth_mm, const HeightMapConfig& config, HeightMap& map,
                      HeightMapScratch& scratch);
+
+// Re-measures every measured pixel's height as its distance above the plane n . P + d = 0 (camera
+// frame, mm; n unit and facing the camera), e.g. the container's fitted floor (workspace.h).
+void heights_from_plane(const Image<float>& depth_mm, const CameraIntrinsics& camera, const Eigen::Vector3d& normal,
+                        double offset, HeightMap& map);
 
 // The median valid depth (the default nominal working distance for the pixel pitch).
 double median_valid_depth(const Image<float>& depth_mm);

@@ -14,14 +14,18 @@
 #include "fge/pipeline/graspability.h"
 #include "fge/pipeline/gripper.h"
 #include "fge/pipeline/height_map.h"
+#include "fge/pipeline/noise.h"
 #include "fge/pipeline/pose.h"
 #include "fge/pipeline/segmentation.h"
+#include "fge/pipeline/workspace.h"
 
 namespace fge::pipeline {
 
 struct PipelineConfig {
   DepthInputConfig depth;
   HeightMapConfig height_map;
+  NoiseConfig noise;
+  ContainerConfig container;  // the auto workspace (segmentation.workspace_auto)
   SegmentationConfig segmentation;
   GraspabilityConfig graspability;
   // Nominal working distance for the pixel pitch (pitch = z / f_x); 0 = the median valid depth.
@@ -50,11 +54,18 @@ struct Grasp {
 };
 
 struct StageTimes {
-  double height_map_ms = 0, gripper_ms = 0, segmentation_ms = 0, graspability_ms = 0, total_ms = 0;
+  double height_map_ms = 0, noise_ms = 0, container_ms = 0, gripper_ms = 0, segmentation_ms = 0, graspability_ms = 0, total_ms = 0;
 };
 
 struct PipelineResult {
   HeightMap height_map;
+  NoiseEstimate noise;  // the frame's own noise (auto tolerances derive from it)
+  Container container;  // the auto workspace's search (found = false when it did not run)
+  // Where candidates came from: "mask", "rectangle", "full", "container" (found), or
+  // "full (no container: ...)" when the auto search found none.
+  std::string workspace_source;
+  // Conditions a user should know about (e.g. a frame that is mostly without measurement).
+  std::vector<std::string> warnings;
   double pitch_mm = 0.0;
   double gaussian_sigma_px = 0.0;          // the Gaussian's sigma resolved for this pitch and gripper
   GripperModel gripper;
@@ -125,11 +136,13 @@ std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, co
                                const CameraIntrinsics& camera, const HandEyeCalibration& calibration);
 
 nlohmann::json grasps_to_json(const std::vector<Grasp>& grasps);
-// One entry per candidate: its segment (area, bounds, centroid, heights, fit) and how it scored.
-nlohmann::json candidates_to_json(const PipelineResult& result);
+// One entry per candidate: its segment (area, bounds, centroid, heights, fit, noise and the vacuum
+// flatness limit that applied to it under `config`) and how it scored.
+nlohmann::json candidates_to_json(const PipelineResult& result, const PipelineConfig& config);
 // grasps.json as `fge grasp` writes it, less the keys that describe the invocation (fge_version,
 // command, input), which the caller adds: camera, gripper, pitch_mm, gaussian_sigma_px, orientations, config,
-// calibration, reference_depth_mm, valid_pixels, regions, candidates, grasps. The command line
+// calibration, reference_depth_mm, valid_pixels, regions, workspace, warnings, workspace_pixels,
+// workspace_bounds, container, height_reference, noise, front_end, candidates, grasps. The command line
 // and the Python module both write it through here, so their documents cannot drift apart.
 nlohmann::json result_to_json(const PipelineResult& result, const CameraIntrinsics& camera,
                               const GripperDescription& gripper, const PipelineConfig& config,

@@ -13,25 +13,32 @@
 
 #include "fge/core/image.h"
 #include "fge/pipeline/height_map.h"
+#include "fge/pipeline/noise.h"
 
 namespace fge::pipeline {
 
 struct SegmentationConfig {
-  // tau: a height step larger than this between neighbours is an edge. The default suits the
-  // project's sensor (about 0.1-0.4 mm depth steps at 300-400 mm, pixels about 0.55 mm): it
-  // separates parts stacked 3 mm or more apart and keeps slopes up to about 75 degrees whole.
-  double edge_threshold_mm = 2.0;
+  // tau: a height step larger than this between neighbours is an edge. auto (the default):
+  // auto_edge_threshold_mm of the frame's noise at the working distance (noise.h), 2 mm on a
+  // noise-free frame -- which separates parts stacked 3 mm or more apart and keeps slopes up to
+  // about 75 degrees whole at a 0.55 mm pitch.
+  AutoMm edge_threshold_mm;
   int min_area_px = 60;
   int max_candidates = 9;  // K
   // Regions whose mean height is within this of the reference plane are the floor, not parts.
   double min_height_mm = 1.5;
-  // A plane whose RMS residual exceeds this is replaced by a quadric fit.
-  double plane_rms_tolerance_mm = 0.5;
+  // A plane whose RMS residual exceeds this is replaced by a quadric fit. auto (the default):
+  // auto_plane_rms_tolerance_mm of the noise at the working distance, 0.5 mm without noise.
+  AutoMm plane_rms_tolerance_mm;
   // The surface height h of a candidate: its minimum height (the paper, 0) or this low percentile
   // of its heights (fge::quantile, core/stats.h: linear interpolation between order statistics).
   double surface_percentile = 0.0;
-  // Workspace: candidates only come from here. An empty rectangle and no mask = the whole image.
+  // Workspace: candidates only come from here. A mask wins over a rectangle; with neither,
+  // workspace_auto (the default; JSON "workspace": "auto") lets the pipeline find the container
+  // (workspace.h) and falls back to the whole image when there is none; false ("full") = the
+  // whole image. segment() itself never searches: the pipeline passes the found region as a mask.
   Rect workspace{};
+  bool workspace_auto = true;
   std::string workspace_mask_path;  // PNG, non-zero = inside (loaded by the pipeline)
 };
 
@@ -57,6 +64,9 @@ struct Candidate {
   double plane_rms_mm = 0;
   double fit_rms_mm = 0;
   double tilt_deg = 0;  // of the fitted plane against the image plane (pixels taken as `pitch` mm)
+  // The frame's noise at the candidate's depth (reference depth - mean height), 0 without a
+  // noise estimate: what a flat face's plane RMS is expected to be.
+  double noise_sigma_mm = 0;
 
   double height_at(double x, double y) const;
 };
@@ -66,12 +76,18 @@ struct Segmentation {
   Image<std::uint8_t> workspace;  // 1 = inside
   std::vector<Candidate> candidates;  // the K highest, highest first
   int region_count = 0;
+  // The values used (the configuration's, or derived from the noise when auto).
+  double edge_threshold_mm = 0;
+  double plane_rms_tolerance_mm = 0;
+  double noise_sigma_mm = 0;  // the noise they were derived from (at the working distance)
 };
 
 // `workspace_mask` may be empty (then config.workspace, or the whole image). `pitch_mm` only
-// scales the reported tilt.
+// scales the reported tilt. `noise` (may be null or invalid: then a noise-free frame is assumed)
+// resolves the auto tolerances, at `working_depth_mm`, and gives each candidate its noise.
 Segmentation segment(const HeightMap& map, const SegmentationConfig& config,
-                     const Image<std::uint8_t>& workspace_mask, double pitch_mm);
+                     const Image<std::uint8_t>& workspace_mask, double pitch_mm,
+                     const NoiseEstimate* noise = nullptr, double working_depth_mm = 0);
 
 // Scratch buffers of segment(), kept between frames so that a steady state allocates nothing.
 struct SegmentationScratch {
@@ -95,6 +111,7 @@ struct SegmentationScratch {
 // The same segmentation as segment(map, config, workspace_mask, pitch_mm), written into `out`,
 // whose buffers (and `scratch`) are reused when the size is unchanged.
 void segment(const HeightMap& map, const SegmentationConfig& config, const Image<std::uint8_t>& workspace_mask,
-             double pitch_mm, Segmentation& out, SegmentationScratch& scratch);
+             double pitch_mm, Segmentation& out, SegmentationScratch& scratch, const NoiseEstimate* noise = nullptr,
+             double working_depth_mm = 0);
 
 }  // namespace fge::pipeline

@@ -1,0 +1,339 @@
+#include "fge/pipeline/workspace.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <span>
+
+#include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "fge/core/error.h"
+#include "fge/core/json.h"
+#include "fge/core/stats.h"
+
+namespace fge::pipeline {
+namespace {
+
+double radians(double deg) { return deg * std::numbers::pi / 180.0; }
+
+// `count` indices spread evenly over `from` (all of them when it has no more).
+void spread(const std::vector<int>& from, int count, std::vector<int>& out) {
+  out.clear();
+  const std::size_t n = from.size();
+  if (n <= static_cast<std::size_t>(count)) {
+    out = from;
+    return;
+  }
+  for (int k = 0; k < count; ++k) out.push_back(from[n * k / count]);
+}
+
+struct Fit {
+  Plane plane;
+  double extent_mm = 0;
+  bool ok = false;
+};
+
+// Least-squares plane through the patch centres `indices` (smallest principal axis), facing the camera.
+Fit fit_plane(const std::vector<SurfacePatch>& patches, const std::vector<int>& indices) {
+  Fit f;
+  if (indices.size() < 3) return f;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : indices) mean += patches[i].point.cast<double>();
+  mean /= static_cast<double>(indices.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i : indices) {
+    const Eigen::Vector3d d = patches[i].point.cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (eig.info() != Eigen::Success) return f;
+  Eigen::Vector3d n = eig.eigenvectors().col(0);
+  if (n.dot(mean) > 0) n = -n;
+  const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+  double lo = 1e300, hi = -1e300;
+  for (int i : indices) {
+    const double t = axis.dot(patches[i].point.cast<double>() - mean);
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  f.plane.normal = n;
+  f.plane.offset = -n.dot(mean);
+  f.plane.patches = static_cast<int>(indices.size());
+  f.extent_mm = hi - lo;
+  f.ok = n.allFinite();
+  return f;
+}
+
+bool on_plane(const SurfacePatch& p, const Eigen::Vector3f& n, float offset, float tol, float cos_normal) {
+  return std::fabs(n.dot(p.point) + offset) < tol && n.dot(p.normal) > cos_normal;
+}
+
+}  // namespace
+
+void validate(const ContainerConfig& c) {
+  auto check = [](bool ok, const char* key, const char* what) {
+    if (!ok) throw Error(std::string("container.") + key, what);
+  };
+  check(c.max_faces >= 1 && c.max_faces <= 32, "max_faces", "must lie in [1, 32]");
+  check(c.min_face_patches >= 3, "min_face_patches", "must be at least 3");
+  check(c.min_face_extent_mm >= 0 && std::isfinite(c.min_face_extent_mm), "min_face_extent_mm", "must be >= 0 mm");
+  check(c.max_face_behind_share >= 0 && c.max_face_behind_share <= 1, "max_face_behind_share", "must lie in [0, 1]");
+  check(c.normal_tolerance_deg > 0 && c.normal_tolerance_deg < 90, "normal_tolerance_deg", "must lie in (0, 90)");
+  check(c.min_plane_tolerance_mm > 0 && std::isfinite(c.min_plane_tolerance_mm), "min_plane_tolerance_mm",
+        "must be positive");
+  check(c.floor_max_incidence_deg > 0 && c.floor_max_incidence_deg <= 90, "floor_max_incidence_deg",
+        "must lie in (0, 90]");
+  check(c.max_floor_normal_y >= -1 && c.max_floor_normal_y <= 1, "max_floor_normal_y", "must lie in [-1, 1]");
+  check(c.wall_floor_tolerance_deg > 0 && c.wall_floor_tolerance_deg < 90, "wall_floor_tolerance_deg",
+        "must lie in (0, 90)");
+  check(c.floor_quantile >= 0 && c.floor_quantile < 1, "floor_quantile", "must lie in [0, 1)");
+  check(c.min_floor_patches >= 1, "min_floor_patches", "must be at least 1");
+  check(c.min_walls >= 0, "min_walls", "must be non-negative");
+  check(std::isfinite(c.margin_mm), "margin_mm", "must be finite");
+  check(c.max_hypotheses >= 1, "max_hypotheses", "must be at least 1");
+  check(c.max_scored >= 1, "max_scored", "must be at least 1");
+  check(c.refits >= 1, "refits", "must be at least 1");
+}
+
+nlohmann::json to_json(const ContainerConfig& c) {
+  return {{"max_faces", c.max_faces},
+          {"min_face_patches", c.min_face_patches},
+          {"min_face_extent_mm", c.min_face_extent_mm},
+          {"max_face_behind_share", c.max_face_behind_share},
+          {"normal_tolerance_deg", c.normal_tolerance_deg},
+          {"min_plane_tolerance_mm", c.min_plane_tolerance_mm},
+          {"floor_max_incidence_deg", c.floor_max_incidence_deg},
+          {"max_floor_normal_y", c.max_floor_normal_y},
+          {"wall_floor_tolerance_deg", c.wall_floor_tolerance_deg},
+          {"floor_quantile", c.floor_quantile},
+          {"min_floor_patches", c.min_floor_patches},
+          {"min_walls", c.min_walls},
+          {"margin_mm", c.margin_mm},
+          {"max_hypotheses", c.max_hypotheses},
+          {"max_scored", c.max_scored},
+          {"refits", c.refits}};
+}
+
+void from_json(const nlohmann::json& j, ContainerConfig& c, const std::string& source) {
+  json::ObjectReader r(j, source, "container");
+  r.read("max_faces", c.max_faces)
+      .read("min_face_patches", c.min_face_patches)
+      .read("min_face_extent_mm", c.min_face_extent_mm)
+      .read("max_face_behind_share", c.max_face_behind_share)
+      .read("normal_tolerance_deg", c.normal_tolerance_deg)
+      .read("min_plane_tolerance_mm", c.min_plane_tolerance_mm)
+      .read("floor_max_incidence_deg", c.floor_max_incidence_deg)
+      .read("max_floor_normal_y", c.max_floor_normal_y)
+      .read("wall_floor_tolerance_deg", c.wall_floor_tolerance_deg)
+      .read("floor_quantile", c.floor_quantile)
+      .read("min_floor_patches", c.min_floor_patches)
+      .read("min_walls", c.min_walls)
+      .read("margin_mm", c.margin_mm)
+      .read("max_hypotheses", c.max_hypotheses)
+      .read("max_scored", c.max_scored)
+      .read("refits", c.refits);
+  r.finish();
+}
+
+nlohmann::json to_json(const Container& c) {
+  auto plane = [](const Plane& p) {
+    return nlohmann::json{{"normal", {p.normal.x(), p.normal.y(), p.normal.z()}},
+                          {"offset_mm", p.offset},
+                          {"patches", p.patches}};
+  };
+  nlohmann::json walls = nlohmann::json::array(), faces = nlohmann::json::array();
+  for (const Plane& w : c.walls) walls.push_back(plane(w));
+  for (const Plane& f : c.faces) faces.push_back(plane(f));
+  return {{"found", c.found},
+          {"floor_found", c.floor_found},
+          {"message", c.message},
+          {"floor", c.floor_found ? plane(c.floor) : nlohmann::json(nullptr)},
+          {"floor_tilt_deg", c.floor_tilt_deg},
+          {"walls", walls},
+          {"faces", faces}};
+}
+
+Container find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, const ContainerConfig& config) {
+  Container c;
+  ContainerScratch scratch;
+  find_container(patches, sigma_mm, config, c, scratch);
+  return c;
+}
+
+void find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, const ContainerConfig& config,
+                    Container& out, ContainerScratch& s) {
+  validate(config);
+  out = Container{};
+  const float tol = static_cast<float>(std::max(config.min_plane_tolerance_mm, 4.0 * sigma_mm));
+  const float cos_normal = static_cast<float>(std::cos(radians(config.normal_tolerance_deg)));
+  const int n = static_cast<int>(patches.size());
+  s.taken.assign(n, 0);
+
+  // 1. Container faces, one per round.
+  for (int round = 0; round < config.max_faces; ++round) {
+    s.pool.clear();
+    for (int i = 0; i < n; ++i)
+      if (!s.taken[i]) s.pool.push_back(i);
+    if (static_cast<int>(s.pool.size()) < config.min_face_patches) break;
+    spread(s.pool, config.max_hypotheses, s.hypotheses);
+    spread(s.pool, config.max_scored, s.scored);
+    s.support.assign(s.hypotheses.size(), 0);
+    for (std::size_t h = 0; h < s.hypotheses.size(); ++h) {
+      const SurfacePatch& p = patches[s.hypotheses[h]];
+      const float offset = -p.normal.dot(p.point);
+      int count = 0;
+      for (int q : s.scored) count += on_plane(patches[q], p.normal, offset, tol, cos_normal);
+      s.support[h] = count;
+    }
+    s.order.resize(s.hypotheses.size());
+    for (std::size_t h = 0; h < s.order.size(); ++h) s.order[h] = static_cast<int>(h);
+    std::stable_sort(s.order.begin(), s.order.end(), [&](int a, int b) { return s.support[a] > s.support[b]; });
+    const int tries = std::min<int>(config.refits, static_cast<int>(s.order.size()));
+    for (int t = 0; t < tries; ++t) {
+      const SurfacePatch& seed = patches[s.hypotheses[s.order[t]]];
+      if (s.taken[s.hypotheses[s.order[t]]]) continue;  // explained by a face tried this round
+      Eigen::Vector3f normal = seed.normal;
+      float offset = -normal.dot(seed.point);
+      Fit fit;
+      for (int iteration = 0; iteration < 2; ++iteration) {
+        s.inliers.clear();
+        for (int q : s.pool)
+          if (!s.taken[q] && on_plane(patches[q], normal, offset, tol, cos_normal)) s.inliers.push_back(q);
+        fit = fit_plane(patches, s.inliers);
+        if (!fit.ok) break;
+        normal = fit.plane.normal.cast<float>();
+        offset = static_cast<float>(fit.plane.offset);
+      }
+      if (!fit.ok) continue;
+      s.inliers.clear();
+      for (int q : s.pool)
+        if (!s.taken[q] && on_plane(patches[q], normal, offset, tol, cos_normal)) s.inliers.push_back(q);
+      int behind = 0;
+      for (const SurfacePatch& p : patches) behind += normal.dot(p.point) + offset < -tol;
+      for (int q : s.inliers) s.taken[q] = 1;
+      if (static_cast<int>(s.inliers.size()) >= config.min_face_patches && fit.extent_mm >= config.min_face_extent_mm &&
+          behind <= config.max_face_behind_share * n) {
+        fit.plane.patches = static_cast<int>(s.inliers.size());
+        out.faces.push_back(fit.plane);
+        break;
+      }
+    }
+  }
+
+  // 2. The floor's orientation.
+  const double cos_floor = std::cos(radians(config.floor_max_incidence_deg));
+  const Plane* up = nullptr;
+  for (const Plane& f : out.faces) {
+    // The face's incidence, taken as the angle between its normal and the optical axis.
+    const double cos_incidence = -f.normal.z();
+    if (cos_incidence < cos_floor || f.normal.y() > config.max_floor_normal_y) continue;
+    if (!up || f.patches > up->patches) up = &f;
+  }
+  if (!up) {
+    out.message = "no container: no floor (none of the " + std::to_string(out.faces.size()) +
+                  " large planes found faces the camera upright)";
+    return;
+  }
+  const Eigen::Vector3d floor_normal = up->normal;
+
+  // 3. Walls.
+  const double sin_wall = std::sin(radians(config.wall_floor_tolerance_deg));
+  for (const Plane& f : out.faces)
+    if (std::fabs(f.normal.dot(floor_normal)) < sin_wall) out.walls.push_back(f);
+
+  // 4. The floor's level: the lowest patches facing along the floor normal, inside every wall.
+  const Eigen::Vector3f nf = floor_normal.cast<float>();
+  s.inliers.clear();
+  s.levels.clear();
+  for (int i = 0; i < n; ++i) {
+    const SurfacePatch& p = patches[i];
+    if (nf.dot(p.normal) <= cos_normal) continue;
+    bool inside = true;
+    for (const Plane& w : out.walls)
+      inside = inside && w.normal.cast<float>().dot(p.point) + static_cast<float>(w.offset) > -tol;
+    if (!inside) continue;
+    s.inliers.push_back(i);
+    s.levels.push_back(nf.dot(p.point));
+  }
+  if (static_cast<int>(s.levels.size()) < config.min_floor_patches) {
+    out.message = "no container: no floor (only " + std::to_string(s.levels.size()) + " patches face along the floor normal inside the walls)";
+    return;
+  }
+  std::vector<float> levels = s.levels;  // quantile_in_place reorders
+  const double level = quantile_in_place(std::span<float>(levels), config.floor_quantile);
+  out.floor.normal = floor_normal;
+  out.floor.offset = -level;
+  std::vector<int> at_level;
+  for (std::size_t k = 0; k < s.inliers.size(); ++k)
+    if (std::fabs(s.levels[k] - level) < tol) at_level.push_back(s.inliers[k]);
+  out.floor.patches = static_cast<int>(at_level.size());
+  if (at_level.size() >= 20) {
+    const Fit fit = fit_plane(patches, at_level);
+    if (fit.ok && fit.plane.normal.dot(floor_normal) > std::cos(radians(10.0))) out.floor = fit.plane;
+  }
+  out.floor_found = true;
+  out.floor_tilt_deg = std::acos(std::clamp(-out.floor.normal.z(), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  out.found = static_cast<int>(out.walls.size()) >= config.min_walls;
+  out.message = (out.found ? "container found: " : "no container: ") + std::to_string(out.walls.size()) +
+                " wall(s) (at least " + std::to_string(config.min_walls) + " needed), floor tilted " +
+                std::to_string(static_cast<int>(std::lround(out.floor_tilt_deg))) + " degrees from the optical axis";
+}
+
+void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& camera, const Container& container,
+                      const ContainerConfig& config, Image<std::uint8_t>& inside) {
+  const int W = depth_mm.width(), H = depth_mm.height();
+  inside.resize(W, H);
+  if (!container.found) {
+    std::fill(inside.pixels().begin(), inside.pixels().end(), std::uint8_t{1});
+    return;
+  }
+  // n . P + d with P = z r, r = ((x - cx) / fx, (y - cy) / fy, 1): z (a x + b y + c) + d.
+  struct Linear {
+    float a, b, c, d;
+  };
+  auto linear = [&](const Plane& p) {
+    return Linear{static_cast<float>(p.normal.x() / camera.fx), static_cast<float>(p.normal.y() / camera.fy),
+                  static_cast<float>(p.normal.z() - p.normal.x() * camera.cx / camera.fx -
+                                     p.normal.y() * camera.cy / camera.fy),
+                  static_cast<float>(p.offset)};
+  };
+  std::vector<Linear> walls;
+  for (const Plane& w : container.walls) walls.push_back(linear(w));
+  const Linear floor = linear(container.floor);
+  const float margin = static_cast<float>(config.margin_mm);
+  for (int y = 0; y < H; ++y) {
+    const float* z = depth_mm.row(y);
+    std::uint8_t* out = inside.row(y);
+    for (int x = 0; x < W; ++x) {
+      float depth = z[x];
+      if (!(std::isfinite(depth) && depth > 0.0f)) {
+        // Where the line of sight meets the floor: z (a x + b y + c) + d = 0.
+        const float ray = floor.a * x + floor.b * y + floor.c;
+        depth = ray < 0 ? -floor.d / ray : 0.0f;
+        if (!(depth > 0.0f)) {
+          out[x] = 0;
+          continue;
+        }
+      }
+      bool in = true;
+      for (const Linear& w : walls) in = in && depth * (w.a * x + w.b * y + w.c) + w.d >= margin;
+      out[x] = in ? 1 : 0;
+    }
+  }
+  // One region: the largest 8-connected piece (specks in front of every wall plane but outside
+  // the bin -- things beyond an unseen wall -- are dropped).
+  cv::Mat mask(H, W, CV_8UC1, inside.data()), labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  int best = 0, best_area = 0;
+  for (int l = 1; l < count; ++l)
+    if (stats.at<int>(l, cv::CC_STAT_AREA) > best_area) best = l, best_area = stats.at<int>(l, cv::CC_STAT_AREA);
+  for (int y = 0; y < H; ++y) {
+    const int* label = labels.ptr<int>(y);
+    std::uint8_t* out = inside.row(y);
+    for (int x = 0; x < W; ++x) out[x] = label[x] == best && best > 0 ? 1 : 0;
+  }
+}
+
+}  // namespace fge::pipeline
