@@ -158,11 +158,11 @@ void print_summary(const GraspOptions& o, const PipelineConfig& config, const Gr
   std::cout << "workspace: " << r.workspace_source << "; heights from the " << r.height_map.reference << "\n";
   if (r.noise.valid)
     std::cout << "noise: sigma " << r.segmentation.noise_sigma_mm << " mm at " << r.pitch_mm * in.depth.camera.fx
-              << " mm, quantisation step " << r.noise.quantisation_step_mm << " mm; tau "
-              << r.segmentation.edge_threshold_mm << " mm, plane tolerance " << r.segmentation.plane_rms_tolerance_mm
-              << " mm\n";
+              << " mm, quantisation step " << r.noise.quantisation_step_mm << " mm";
   else
-    std::cout << "noise: not estimated (" << r.noise.message << "); noise-free defaults used\n";
+    std::cout << "noise: not estimated (" << r.noise.message << ")";
+  std::cout << "; tau " << r.segmentation.edge_threshold_mm << " mm, plane tolerance "
+            << r.segmentation.plane_rms_tolerance_mm << " mm\n";
   if (!r.grasps.empty()) {
     const pipeline::Grasp& g = r.grasps.front();
     std::cout << "best: pixel (" << g.x << ", " << g.y << "), theta " << g.theta << " rad, score " << g.score

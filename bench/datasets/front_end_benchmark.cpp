@@ -3,6 +3,7 @@
 //    map from the reference depth, fixed tolerances, whole frame) against the new one (noise
 //    estimate, container search and inside, heights from the floor plane, auto tolerances). The
 //    difference of the medians is the time the new front end adds.
+//  - BM_Planner{Fixed,Auto}: the same two front ends inside the whole pipeline (GraspPlanner).
 //  - BM_SegmentationQuality/<noise %>/<parts>: purity and recall (counters) of the default
 //    pipeline's candidates (K = 30) against the instance map, the sensor's noise model scaled
 //    0.5x-4x, piles of 10, 20 and 30 parts; wall_grasps counts grasps on a bin wall or rim.
@@ -85,6 +86,33 @@ void BM_FrontEndAuto(benchmark::State& state) {
 }
 BENCHMARK(BM_FrontEndAuto)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
+// The whole pipeline (depth to ranked grasps, two-finger, the default kernel) in the steady state
+// of a GraspPlanner: the old front end (fixed tolerances, the whole frame: no noise estimate, no
+// container search) against the default one. The difference of the medians is what the new
+// front end adds to the pipeline.
+void planner_benchmark(benchmark::State& state, bool automatic) {
+  const sensor::Frame& f = timing_scene().frame;
+  static const pipeline::GripperDescription gripper =
+      pipeline::load_gripper(std::string(FGE_SOURCE_DIR) + "/grippers/two_finger.json");
+  pipeline::PipelineConfig config;
+  if (!automatic) {
+    config.segmentation.edge_threshold_mm = 2.0;
+    config.segmentation.plane_rms_tolerance_mm = 0.5;
+    config.graspability.vacuum_max_plane_rms_mm = 0.5;
+    config.segmentation.workspace_auto = false;
+  }
+  pipeline::GraspPlanner planner(gripper, config);
+  planner.plan(f.depth_mm, f.camera);  // the first frame prepares everything
+  for (auto _ : state) benchmark::DoNotOptimize(planner.plan(f.depth_mm, f.camera).grasps.data());
+  state.counters["container_found"] = planner.result().container.found;
+  state.counters["noise_ms"] = planner.result().times.noise_ms;
+  state.counters["container_ms"] = planner.result().times.container_ms;
+}
+void BM_PlannerFixed(benchmark::State& state) { planner_benchmark(state, false); }
+void BM_PlannerAuto(benchmark::State& state) { planner_benchmark(state, true); }
+BENCHMARK(BM_PlannerFixed)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_PlannerAuto)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 void BM_SegmentationQuality(benchmark::State& state) {
   const double scale = state.range(0) / 100.0;
   const int count = static_cast<int>(state.range(1));
@@ -119,3 +147,4 @@ BENCHMARK(BM_SegmentationQuality)
     ->UseRealTime();
 
 }  // namespace
+BENCHMARK_MAIN();

@@ -200,8 +200,17 @@ const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const Cam
                            "dark or specular material), or the depth unit or scale is wrong");
   }
 
+  // The noise, when something derives from it: an auto tolerance or the container search.
   auto t = std::chrono::steady_clock::now();
-  estimate_noise(depth_mm, camera, config.noise, r.noise, s.noise_scratch);
+  const bool search_container =
+      workspace_mask.empty() && config.segmentation.workspace.empty() && config.segmentation.workspace_auto;
+  if (search_container || !config.segmentation.edge_threshold_mm || !config.segmentation.plane_rms_tolerance_mm ||
+      !config.graspability.vacuum_max_plane_rms_mm) {
+    estimate_noise(depth_mm, camera, config.noise, r.noise, s.noise_scratch);
+  } else {
+    r.noise = NoiseEstimate{};
+    r.noise.message = "not needed: every tolerance is fixed and the workspace is given";
+  }
   r.times.noise_ms = elapsed_ms(t);
 
   // The workspace: given (mask, rectangle), the whole image, or the container found in the frame.
@@ -212,7 +221,7 @@ const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const Cam
     r.workspace_source = "mask";
   } else if (!config.segmentation.workspace.empty()) {
     r.workspace_source = "rectangle";
-  } else if (!config.segmentation.workspace_auto) {
+  } else if (!search_container) {
     r.workspace_source = "full";
   } else {
     find_container(s.noise_scratch.patches, r.noise.sigma_at(r.height_map.median_depth_mm), config.container,
@@ -343,19 +352,11 @@ nlohmann::json result_to_json(const PipelineResult& r, const CameraIntrinsics& c
   doc["regions"] = r.segmentation.region_count;
   doc["workspace"] = r.workspace_source;
   doc["warnings"] = r.warnings;
-  {
-    // The inside's extent, for readers (the region itself is outlined in the overlay).
-    const Image<std::uint8_t>& w = r.segmentation.workspace;
-    int x0 = w.width(), y0 = w.height(), x1 = -1, y1 = -1, pixels = 0;
-    for (int y = 0; y < w.height(); ++y)
-      for (int x = 0; x < w.width(); ++x)
-        if (w(x, y)) {
-          ++pixels;
-          x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-        }
-    doc["workspace_pixels"] = pixels;
-    doc["workspace_bounds"] = pixels ? nlohmann::json{x0, y0, x1 - x0 + 1, y1 - y0 + 1} : nlohmann::json(nullptr);
-  }
+  // The inside's extent, for readers (the region itself is outlined in the overlay).
+  const Rect& b = r.segmentation.workspace_bounds;
+  doc["workspace_pixels"] = r.segmentation.workspace_pixels;
+  doc["workspace_bounds"] =
+      r.segmentation.workspace_pixels ? nlohmann::json{b.x, b.y, b.width, b.height} : nlohmann::json(nullptr);
   doc["container"] = to_json(r.container);
   doc["height_reference"] = r.height_map.reference;
   // The frame's noise and what the auto tolerances became ("auto" = derived from it).

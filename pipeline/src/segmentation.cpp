@@ -64,10 +64,10 @@ void from_json(const nlohmann::json& j, SegmentationConfig& c, const std::string
       c.workspace = {};
       c.workspace_auto = *w == "auto";
     } else {
-    if (!w->is_array() || w->size() != 4)
-      throw Error(json::describe(source, path), "must be \"auto\", \"full\" or [x, y, w, h]");
-    c.workspace = {json::to_int((*w)[0], source, path + "[0]"), json::to_int((*w)[1], source, path + "[1]"),
-                   json::to_int((*w)[2], source, path + "[2]"), json::to_int((*w)[3], source, path + "[3]")};
+      if (!w->is_array() || w->size() != 4)
+        throw Error(json::describe(source, path), "must be \"auto\", \"full\" or [x, y, w, h]");
+      c.workspace = {json::to_int((*w)[0], source, path + "[0]"), json::to_int((*w)[1], source, path + "[1]"),
+                     json::to_int((*w)[2], source, path + "[2]"), json::to_int((*w)[3], source, path + "[3]")};
     }
   }
   r.finish();
@@ -316,6 +316,19 @@ void segment(const HeightMap& map, const SegmentationConfig& config, const Image
   seg.edge_threshold_mm = config.edge_threshold_mm.value_or(auto_edge_threshold_mm(seg.noise_sigma_mm, step));
   seg.plane_rms_tolerance_mm = config.plane_rms_tolerance_mm.value_or(auto_plane_rms_tolerance_mm(seg.noise_sigma_mm));
   resolve_workspace(config, workspace_mask, W, H, seg.workspace);
+  {
+    int x0 = W, y0 = H, x1 = -1, y1 = -1, pixels = 0;
+    for (int y = 0; y < H; ++y) {
+      const std::uint8_t* w = seg.workspace.row(y);
+      for (int x = 0; x < W; ++x)
+        if (w[x]) {
+          ++pixels;
+          x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        }
+    }
+    seg.workspace_pixels = pixels;
+    seg.workspace_bounds = pixels ? Rect{x0, y0, x1 - x0 + 1, y1 - y0 + 1} : Rect{};
+  }
   find_inner_runs(map, seg.workspace, static_cast<float>(seg.edge_threshold_mm), scratch);
   seg.region_count = label_regions(map, scratch, seg.labels);
   rank_regions(config, config.min_height_mm, scratch);

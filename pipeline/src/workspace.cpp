@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <span>
 
@@ -31,6 +32,7 @@ void spread(const std::vector<int>& from, int count, std::vector<int>& out) {
 
 struct Fit {
   Plane plane;
+  Eigen::Vector3d centroid{0, 0, 0};
   double extent_mm = 0;
   bool ok = false;
 };
@@ -61,6 +63,7 @@ Fit fit_plane(const std::vector<SurfacePatch>& patches, const std::vector<int>& 
   f.plane.normal = n;
   f.plane.offset = -n.dot(mean);
   f.plane.patches = static_cast<int>(indices.size());
+  f.centroid = mean;
   f.extent_mm = hi - lo;
   f.ok = n.allFinite();
   return f;
@@ -80,6 +83,7 @@ void validate(const ContainerConfig& c) {
   check(c.min_face_patches >= 3, "min_face_patches", "must be at least 3");
   check(c.min_face_extent_mm >= 0 && std::isfinite(c.min_face_extent_mm), "min_face_extent_mm", "must be >= 0 mm");
   check(c.max_face_behind_share >= 0 && c.max_face_behind_share <= 1, "max_face_behind_share", "must lie in [0, 1]");
+  check(c.max_face_incidence_deg > 0 && c.max_face_incidence_deg < 90, "max_face_incidence_deg", "must lie in (0, 90)");
   check(c.normal_tolerance_deg > 0 && c.normal_tolerance_deg < 90, "normal_tolerance_deg", "must lie in (0, 90)");
   check(c.min_plane_tolerance_mm > 0 && std::isfinite(c.min_plane_tolerance_mm), "min_plane_tolerance_mm",
         "must be positive");
@@ -102,6 +106,7 @@ nlohmann::json to_json(const ContainerConfig& c) {
           {"min_face_patches", c.min_face_patches},
           {"min_face_extent_mm", c.min_face_extent_mm},
           {"max_face_behind_share", c.max_face_behind_share},
+          {"max_face_incidence_deg", c.max_face_incidence_deg},
           {"normal_tolerance_deg", c.normal_tolerance_deg},
           {"min_plane_tolerance_mm", c.min_plane_tolerance_mm},
           {"floor_max_incidence_deg", c.floor_max_incidence_deg},
@@ -122,6 +127,7 @@ void from_json(const nlohmann::json& j, ContainerConfig& c, const std::string& s
       .read("min_face_patches", c.min_face_patches)
       .read("min_face_extent_mm", c.min_face_extent_mm)
       .read("max_face_behind_share", c.max_face_behind_share)
+      .read("max_face_incidence_deg", c.max_face_incidence_deg)
       .read("normal_tolerance_deg", c.normal_tolerance_deg)
       .read("min_plane_tolerance_mm", c.min_plane_tolerance_mm)
       .read("floor_max_incidence_deg", c.floor_max_incidence_deg)
@@ -151,6 +157,7 @@ nlohmann::json to_json(const Container& c) {
           {"message", c.message},
           {"floor", c.floor_found ? plane(c.floor) : nlohmann::json(nullptr)},
           {"floor_tilt_deg", c.floor_tilt_deg},
+          {"rim_height_mm", c.rim_height_mm},
           {"walls", walls},
           {"faces", faces}};
 }
@@ -213,8 +220,12 @@ void find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, c
       int behind = 0;
       for (const SurfacePatch& p : patches) behind += normal.dot(p.point) + offset < -tol;
       for (int q : s.inliers) s.taken[q] = 1;
-      if (static_cast<int>(s.inliers.size()) >= config.min_face_patches && fit.extent_mm >= config.min_face_extent_mm &&
-          behind <= config.max_face_behind_share * n) {
+      // A plane seen edge-on (nearly through the camera: the line of sight to its centroid within
+      // 90 - max_face_incidence_deg of it) is no surface but the mixed pixels along depth edges,
+      // which lie on lines of sight.
+      const bool seen = fit.plane.offset >= std::cos(radians(config.max_face_incidence_deg)) * fit.centroid.norm();
+      if (seen && static_cast<int>(s.inliers.size()) >= config.min_face_patches &&
+          fit.extent_mm >= config.min_face_extent_mm && behind <= config.max_face_behind_share * n) {
         fit.plane.patches = static_cast<int>(s.inliers.size());
         out.faces.push_back(fit.plane);
         break;
@@ -274,6 +285,17 @@ void find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, c
     if (fit.ok && fit.plane.normal.dot(floor_normal) > std::cos(radians(10.0))) out.floor = fit.plane;
   }
   out.floor_found = true;
+  // The rim: the highest top (98th percentile above the floor) of the walls' patches.
+  out.rim_height_mm = 0;
+  for (const Plane& w : out.walls) {
+    const Eigen::Vector3f nw = w.normal.cast<float>();
+    const float dw = static_cast<float>(w.offset);
+    s.levels.clear();
+    for (const SurfacePatch& p : patches)
+      if (on_plane(p, nw, dw, tol, cos_normal)) s.levels.push_back(static_cast<float>(out.floor.signed_distance(p.point.cast<double>())));
+    if (!s.levels.empty())
+      out.rim_height_mm = std::max(out.rim_height_mm, quantile_in_place(std::span<float>(s.levels), 0.98));
+  }
   out.floor_tilt_deg = std::acos(std::clamp(-out.floor.normal.z(), -1.0, 1.0)) * 180.0 / std::numbers::pi;
   out.found = static_cast<int>(out.walls.size()) >= config.min_walls;
   out.message = (out.found ? "container found: " : "no container: ") + std::to_string(out.walls.size()) +
@@ -303,27 +325,27 @@ void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& came
   for (const Plane& w : container.walls) walls.push_back(linear(w));
   const Linear floor = linear(container.floor);
   const float margin = static_cast<float>(config.margin_mm);
+  // Below the rim (when the walls showed one): what stands higher is the rim itself or beyond it.
+  const float top = container.rim_height_mm > config.margin_mm ? static_cast<float>(container.rim_height_mm) - margin
+                                                                : std::numeric_limits<float>::infinity();
   for (int y = 0; y < H; ++y) {
     const float* z = depth_mm.row(y);
     std::uint8_t* out = inside.row(y);
     for (int x = 0; x < W; ++x) {
-      float depth = z[x];
+      const float depth = z[x];
       if (!(std::isfinite(depth) && depth > 0.0f)) {
-        // Where the line of sight meets the floor: z (a x + b y + c) + d = 0.
-        const float ray = floor.a * x + floor.b * y + floor.c;
-        depth = ray < 0 ? -floor.d / ray : 0.0f;
-        if (!(depth > 0.0f)) {
-          out[x] = 0;
-          continue;
-        }
+        out[x] = 0;  // decided below: inside when enclosed by the inside
+        continue;
       }
-      bool in = true;
+      bool in = depth * (floor.a * x + floor.b * y + floor.c) + floor.d < top;
       for (const Linear& w : walls) in = in && depth * (w.a * x + w.b * y + w.c) + w.d >= margin;
       out[x] = in ? 1 : 0;
     }
   }
-  // One region: the largest 8-connected piece (specks in front of every wall plane but outside
-  // the bin -- things beyond an unseen wall -- are dropped).
+  // One region: the largest 8-connected piece of measured inside pixels (specks in front of every
+  // wall plane but outside the bin -- things beyond an unseen wall -- are dropped), with its holes
+  // (shadows and unmeasured surfaces within it; 4-connected pieces of the rest that do not reach
+  // the image border) filled.
   cv::Mat mask(H, W, CV_8UC1, inside.data()), labels, stats, centroids;
   const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
   int best = 0, best_area = 0;
@@ -332,8 +354,18 @@ void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& came
   for (int y = 0; y < H; ++y) {
     const int* label = labels.ptr<int>(y);
     std::uint8_t* out = inside.row(y);
-    for (int x = 0; x < W; ++x) out[x] = label[x] == best && best > 0 ? 1 : 0;
+    for (int x = 0; x < W; ++x) out[x] = label[x] == best && best > 0 ? 0 : 1;  // the complement, for now
   }
+  const int rest = cv::connectedComponents(mask, labels, 4, CV_32S);
+  std::vector<std::uint8_t> reaches_border(rest, 0);
+  for (int x = 0; x < W; ++x) reaches_border[labels.at<int>(0, x)] = reaches_border[labels.at<int>(H - 1, x)] = 1;
+  for (int y = 0; y < H; ++y) reaches_border[labels.at<int>(y, 0)] = reaches_border[labels.at<int>(y, W - 1)] = 1;
+  for (int y = 0; y < H; ++y) {
+    const int* label = labels.ptr<int>(y);
+    std::uint8_t* out = inside.row(y);
+    for (int x = 0; x < W; ++x) out[x] = out[x] && reaches_border[label[x]] ? 0 : 1;
+  }
+  if (best == 0) std::fill(inside.pixels().begin(), inside.pixels().end(), std::uint8_t{0});
 }
 
 }  // namespace fge::pipeline

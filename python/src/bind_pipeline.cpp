@@ -73,6 +73,12 @@ PipelineResult light_copy(const PipelineResult& r) {
   o.height_map.reference_depth_mm = r.height_map.reference_depth_mm;
   o.height_map.median_depth_mm = r.height_map.median_depth_mm;
   o.height_map.valid_count = r.height_map.valid_count;
+  o.height_map.model = r.height_map.model;
+  o.height_map.reference = r.height_map.reference;
+  o.noise = r.noise;
+  o.container = r.container;
+  o.workspace_source = r.workspace_source;
+  o.warnings = r.warnings;
   o.pitch_mm = r.pitch_mm;
   o.gaussian_sigma_px = r.gaussian_sigma_px;
   o.gripper.description = r.gripper.description;
@@ -82,6 +88,11 @@ PipelineResult light_copy(const PipelineResult& r) {
   o.gripper.contact_threshold = r.gripper.contact_threshold;
   o.segmentation.candidates = r.segmentation.candidates;
   o.segmentation.region_count = r.segmentation.region_count;
+  o.segmentation.edge_threshold_mm = r.segmentation.edge_threshold_mm;
+  o.segmentation.plane_rms_tolerance_mm = r.segmentation.plane_rms_tolerance_mm;
+  o.segmentation.noise_sigma_mm = r.segmentation.noise_sigma_mm;
+  o.segmentation.workspace_pixels = r.segmentation.workspace_pixels;
+  o.segmentation.workspace_bounds = r.segmentation.workspace_bounds;
   o.candidates.resize(r.candidates.size());
   for (std::size_t k = 0; k < r.candidates.size(); ++k) {
     const pipeline::CandidateGrasp& c = r.candidates[k];

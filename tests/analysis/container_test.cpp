@@ -36,7 +36,11 @@ TEST(Container, Found_in_generated_bins_with_candidates_and_grasps_only_inside) 
     ASSERT_TRUE(r.container.found) << r.container.message;
     EXPECT_EQ(r.workspace_source, "container");
     EXPECT_EQ(r.height_map.reference, "floor plane");
-    EXPECT_GE(r.container.walls.size(), 3u);
+    // Two walls at least: the sensor sees the bin's inner walls at 76-80 degrees of incidence (its
+    // limit is 80), and the projector beside the camera shadows the wall on its side, so of the
+    // four only the two facing the projector give enough measured patches. The inside and rim
+    // checks below are what matter.
+    EXPECT_GE(r.container.walls.size(), 2u);
     // The floor: the bin's, 350 mm below the camera looking straight down.
     EXPECT_LT(r.container.floor_tilt_deg, 2.0);
     EXPECT_NEAR(r.container.floor.offset, 350.0, 2.0);

@@ -80,6 +80,9 @@ struct Segmentation {
   double edge_threshold_mm = 0;
   double plane_rms_tolerance_mm = 0;
   double noise_sigma_mm = 0;  // the noise they were derived from (at the working distance)
+  // The workspace's size and bounding box (empty when it has no pixel).
+  int workspace_pixels = 0;
+  Rect workspace_bounds{};
 };
 
 // `workspace_mask` may be empty (then config.workspace, or the whole image). `pitch_mm` only

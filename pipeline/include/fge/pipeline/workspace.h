@@ -17,8 +17,10 @@
 //  4. The floor's level: the lowest (floor_quantile) of the patches facing along the floor normal
 //     in front of every wall -- nothing real lies below the floor -- refitted when enough patches
 //     lie there.
-//  5. Found: a floor and at least min_walls walls. Inside: points at least margin_mm in front of
-//     every wall plane (the walls themselves, their rims and whatever lies beyond are out).
+//  5. Found: a floor and at least min_walls walls. Inside: measured points at least margin_mm in
+//     front of every wall plane and margin_mm below the rim (the walls' top), so the walls, their
+//     rims and whatever lies beyond are out even where a wall was not seen; of those the largest
+//     8-connected region, with its holes filled.
 //
 // Heights may then be measured from the fitted floor plane (height_map.h), which makes an oblique
 // camera without a background frame work.
@@ -41,6 +43,7 @@ struct ContainerConfig {
   int min_face_patches = 25;
   double min_face_extent_mm = 60.0;
   double max_face_behind_share = 0.3;
+  double max_face_incidence_deg = 85.0;  // a plane seen more edge-on than this is no face
   double normal_tolerance_deg = 35.0;   // a patch belongs to a plane when its normal is within this
   double min_plane_tolerance_mm = 5.0;  // inlier distance: max(this, 4 x the frame's noise sigma)
   double floor_max_incidence_deg = 65.0;
@@ -77,6 +80,7 @@ struct Container {
   std::vector<Plane> walls;
   std::vector<Plane> faces;  // every container face found (walls, floor-parallel faces)
   double floor_tilt_deg = 0;  // angle between the floor normal and the optical axis
+  double rim_height_mm = 0;   // the walls' top above the floor (98th percentile of their patches; 0 = no wall)
 };
 
 nlohmann::json to_json(const Container& c);
@@ -94,9 +98,7 @@ void find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, c
                     Container& out, ContainerScratch& scratch);
 Container find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, const ContainerConfig& config);
 
-// The inside (1) of a found container: measured pixels at least margin_mm in front of every wall,
-// pixels without measurement by where their line of sight meets the floor; of those, the largest
-// 8-connected region (the whole image when no container was found).
+// The inside (1) of a found container (step 5 above; the whole image when none was found).
 void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& camera, const Container& container,
                       const ContainerConfig& config, Image<std::uint8_t>& inside);
 
