@@ -4,7 +4,7 @@
 //    estimate, container search and inside, heights from the floor plane, auto tolerances). The
 //    difference of the medians is the time the new front end adds.
 //  - BM_Planner{Fixed,Auto}: the same two front ends inside the whole pipeline (GraspPlanner).
-//  - BM_SegmentationQuality/<noise %>/<parts>: purity and recall (counters) of the default
+//  - BM_SegmentationQuality/<noise %>/<parts>/<tau in 0.1 mm, 0 = auto>: purity and recall (counters) of the default
 //    pipeline's candidates (K = 30) against the instance map, the sensor's noise model scaled
 //    0.5x-4x, piles of 10, 20 and 30 parts; wall_grasps counts grasps on a bin wall or rim.
 //    Each iteration is another scene (seeds 1, 2, ...); counters are means over iterations.
@@ -116,11 +116,14 @@ BENCHMARK(BM_PlannerAuto)->Unit(benchmark::kMicrosecond)->UseRealTime();
 void BM_SegmentationQuality(benchmark::State& state) {
   const double scale = state.range(0) / 100.0;
   const int count = static_cast<int>(state.range(1));
+  const double tau = state.range(2) / 10.0;  // 0 = auto
   static const pipeline::GripperDescription gripper =
       pipeline::load_gripper(std::string(FGE_SOURCE_DIR) + "/grippers/two_finger.json");
   pipeline::PipelineConfig pc;
   pc.segmentation.max_candidates = 30;
+  if (tau > 0) pc.segmentation.edge_threshold_mm = tau;
   analysis::SegmentationQuality total;
+  double tau_used = 0;
   std::uint64_t seed = 1;
   for (auto _ : state) {
     const datasets::GeneratedScene scene = datasets::generate_scene(pile_config(count, scale, seed++), 0);
@@ -133,7 +136,11 @@ void BM_SegmentationQuality(benchmark::State& state) {
     total.top_layer_parts += q.top_layer_parts;
     total.found_parts += q.found_parts;
     total.grasps_on_bin_wall += q.grasps_on_bin_wall;
+    total.bin_candidates += q.bin_candidates;
+    tau_used += r.segmentation.edge_threshold_mm;
   }
+  state.counters["tau_mm"] = benchmark::Counter(tau_used, benchmark::Counter::kAvgIterations);
+  state.counters["bin_candidates"] = total.bin_candidates;
   state.counters["purity"] = total.purity();
   state.counters["recall"] = total.recall();
   state.counters["candidates"] = benchmark::Counter(total.candidates, benchmark::Counter::kAvgIterations);
@@ -141,7 +148,8 @@ void BM_SegmentationQuality(benchmark::State& state) {
   state.counters["wall_grasps"] = total.grasps_on_bin_wall;
 }
 BENCHMARK(BM_SegmentationQuality)
-    ->ArgsProduct({{50, 100, 200, 400}, {10, 20, 30}})
+    ->ArgsProduct({{50, 100, 200, 400}, {10, 20, 30}, {0}})
+    ->ArgsProduct({{100, 200}, {30}, {20, 25, 30, 35}})
     ->Iterations(3)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
