@@ -8,5 +8,6 @@
 #include "fge/analysis/judge_metrics.h"
 #include "fge/analysis/regress.h"
 #include "fge/analysis/report.h"
+#include "fge/analysis/segmentation_quality.h"
 #include "fge/analysis/trials.h"
 #include "fge/analysis/trials_planners.h"
