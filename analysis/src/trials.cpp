@@ -209,16 +209,6 @@ std::vector<WorkUnit> work_units(const TrialConfig& config) {
   return units;
 }
 
-Shard parse_shard(const std::string& text) {
-  Shard s;
-  char slash = 0;
-  std::istringstream in(text);
-  if (!(in >> s.index >> slash >> s.count) || slash != '/' || !(in >> std::ws).eof() || s.count < 1 || s.index < 0 ||
-      s.index >= s.count)
-    throw Error("--shard " + text, "expected I/N with 0 <= I < N (e.g. 0/4)");
-  return s;
-}
-
 std::vector<int> shard_units(int unit_count, Shard shard) {
   std::vector<int> units;
   for (int u = shard.index; u < unit_count; u += shard.count) units.push_back(u);

@@ -29,23 +29,13 @@ struct DemoOptions {
   int count = 15, scene = 0;
 };
 
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) items.push_back(item);
-  return items;
-}
-
 void run_demo(const DemoOptions& o) {
   namespace fs = std::filesystem;
   datasets::DatasetConfig config = o.config.empty() ? datasets::DatasetConfig{} : datasets::load_dataset_config(o.config);
   if (o.config.empty()) {
     config.seed = o.seed;
     config.pile.count = o.count;
-    config.pile.parts.clear();
-    for (const std::string& kind : split_list(o.parts)) config.pile.parts.push_back({.kind = kind});
-    if (config.pile.parts.empty()) throw Error("--parts", "no part kind given");
+    config.pile.parts = parts_from_flag(o.parts);
   }
   config.validate(o.config.empty() ? "fge demo" : o.config);
   if (o.scene < 0) throw Error("--scene", "must be 0 or more");
@@ -126,7 +116,7 @@ void add_demo_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output directory")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the pile and the sensor noise")->capture_default_str();
   cmd->add_option("--count", o->count, "Parts in the pile")->capture_default_str();
-  cmd->add_option("--parts", o->parts, "Part kinds, comma-separated (box, cylinder, nut, washer, tube, l_bracket, bolt)")
+  cmd->add_option("--parts", o->parts, "Part kinds, comma-separated (" + part_kinds_text() + ") or .stl files")
       ->capture_default_str();
   cmd->add_option("--scene", o->scene, "Scene index under the seed")->capture_default_str();
   cmd->add_option("--config", o->config, "Dataset configuration JSON (as for fge gen); replaces --seed, --count, --parts");

@@ -39,33 +39,6 @@ struct EvalOptions {
   bool force = false, quiet = false;
 };
 
-std::vector<std::string> split(const std::string& text, char sep) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, sep);)
-    if (!item.empty()) items.push_back(item);
-  return items;
-}
-
-// --parts: kind names with default dimensions, or .stl files (as `fge gen --parts`); one row each.
-std::vector<datasets::PartSpec> parts_from_flag(const std::string& text) {
-  std::vector<datasets::PartSpec> parts;
-  for (const auto& item : split(text, ',')) {
-    datasets::PartSpec spec;
-    if (item.size() > 4 && (item.ends_with(".stl") || item.ends_with(".STL"))) {
-      spec.kind = "stl";
-      spec.stl_path = item;
-      spec.name = fs::path(item).stem().string();
-    } else {
-      spec.kind = item;
-    }
-    datasets::validate(spec, "--parts " + item);
-    parts.push_back(spec);
-  }
-  if (parts.empty()) throw Error("--parts", "no part kinds given");
-  return parts;
-}
-
 // A value of a sweep: a number, true/false, or a string.
 Json sweep_value(const std::string& text) {
   if (text == "true") return true;
@@ -94,7 +67,7 @@ std::vector<Setting> sweep_settings(const std::vector<std::string>& sweeps) {
     if (eq == std::string::npos || eq == 0 || eq + 1 == s.size())
       throw Error("--sweep " + s, "expected KEY=V1,V2,... (e.g. graspability.gaussian_sigma=1,2,4)");
     const std::string key = s.substr(0, eq);
-    const auto values = split(s.substr(eq + 1), ',');
+    const auto values = split_list(s.substr(eq + 1));
     if (values.empty()) throw Error("--sweep " + s, "no values");
     std::vector<Setting> next;
     for (const Setting& base : settings)
@@ -115,7 +88,7 @@ void apply_setting(const Setting& setting, analysis::TrialRow& row) {
   Json pipeline = pipeline::to_json(row.pipeline);
   Json gripper = pipeline::to_json(row.gripper);
   for (const auto& [key, value] : setting.values) {
-    const auto parts = split(key, '.');
+    const auto parts = split_list(key, '.');
     const std::string where = "--sweep " + key;
     if (parts.size() == 2 && parts[0] == "gripper") {
       if (!gripper.contains(parts[1])) throw Error(where, "the gripper description has no field \"" + parts[1] + "\"");
@@ -244,7 +217,7 @@ analysis::TrialConfig make_config(const EvalOptions& o, const CLI::App& app) {
   }
   // The default refill level never exceeds a small bin's count; a given one is checked as given.
   config.refill_below = app.count("--refill-below") ? o.refill_below : std::min(o.refill_below, config.scene.pile.count);
-  const auto gripper_names = split(o.grippers, ',');
+  const auto gripper_names = split_list(o.grippers);
   if (gripper_names.empty()) throw Error("--gripper", "no gripper given");
   const std::vector<Setting> settings = sweep_settings(o.sweeps);
   const std::size_t family_count = o.dataset.empty() ? families.size() : 1;
@@ -374,9 +347,9 @@ void add_eval_command(CLI::App& app) {
       "  fge eval ... --shard 0/4 --out s0;  ...;  fge eval --merge s0 s1 s2 s3 --out all");
   cmd->add_option("--gripper,-g", o->grippers, "Gripper(s), comma-separated: JSON files or shipped names (two_finger, vacuum, ...)");
   cmd->add_option("--parts,-p", o->parts,
-                  "Part families, comma-separated (one Table I row each, piled alone): box, cylinder, nut, washer, tube,\n"
-                  "l_bracket, bolt, ... or .stl files (default nut)");
-  cmd->add_option("--count", o->count, "Parts in a full bin (default 20, or the --scene-config's)")->check(CLI::Range(1, 2000));
+                  "Part families, comma-separated (one Table I row each, piled alone): " + part_kinds_text() +
+                      ",\nor .stl files (default nut)");
+  cmd->add_option("--count", o->count, "Parts in a full bin (default " + shown(datasets::DatasetConfig{}.pile.count) + ", or the --scene-config's)")->check(CLI::Range(1, 2000));
   cmd->add_option("--seed,-s", o->seed, "Seed of every pile, render and random choice")->capture_default_str();
   cmd->add_option("--scene-config", o->scene_config, "Scene configuration JSON as for `fge gen --config` (bin, physics, sensor, count)");
   cmd->add_option("--dataset", o->dataset, "Start the episodes from this dataset's scenes (an `fge gen` output) instead of fresh piles");

@@ -1,6 +1,7 @@
 // `fge gen`: a dataset of piled scenes (physics pile + structured-light render) in BOP layout.
 
 #include <chrono>
+#include <filesystem>
 #include <cstdint>
 #include <iostream>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "fge/core/error.h"
 #include "fge/datasets/config.h"
 #include "fge/datasets/dataset.h"
+#include "fge/datasets/parts.h"
 
 namespace fge::cli {
 namespace {
@@ -33,50 +35,6 @@ struct GenOptions {
   std::string shard;   // "I/N"
   std::string resume;  // DIR of an unfinished run
 };
-
-datasets::Shard parse_shard(const std::string& text) {
-  const auto slash = text.find('/');
-  auto number = [&](const std::string& part) {
-    if (part.empty() || part.size() > 7 || part.find_first_not_of("0123456789") != std::string::npos)
-      throw Error("--shard " + text, "must be I/N with whole numbers, 0 <= I < N (e.g. 0/4)");
-    return std::stoi(part);
-  };
-  if (slash == std::string::npos) number("");
-  const datasets::Shard shard{number(text.substr(0, slash)), number(text.substr(slash + 1))};
-  if (shard.count < 1 || shard.index >= shard.count)
-    throw Error("--shard " + text, "must be I/N with 0 <= I < N (e.g. 0/4)");
-  return shard;
-}
-
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) items.push_back(item);
-  return items;
-}
-
-// --parts: kind names with default dimensions, or .stl files, in equal proportions.
-std::vector<datasets::PartSpec> parts_from_flag(const std::string& text) {
-  std::vector<datasets::PartSpec> parts;
-  for (const auto& item : split_list(text)) {
-    datasets::PartSpec spec;
-    const bool is_stl = item.size() > 4 && (item.ends_with(".stl") || item.ends_with(".STL"));
-    if (is_stl) {
-      spec.kind = "stl";
-      spec.stl_path = item;
-      const auto slash = item.find_last_of('/');
-      spec.name = item.substr(slash == std::string::npos ? 0 : slash + 1, item.size() - 4 - (slash == std::string::npos ? 0 : slash + 1));
-    } else {
-      spec.kind = item;
-    }
-    datasets::validate(spec, "--parts " + item);
-    parts.push_back(spec);
-  }
-  if (parts.empty()) throw Error("--parts", "no part kinds given");
-  return parts;
-}
 
 void run_gen(const GenOptions& o, const CLI::App& app) {
   if (!o.resume.empty()) {
@@ -98,7 +56,7 @@ void run_gen(const GenOptions& o, const CLI::App& app) {
     return;
   }
   if (o.out.empty() && o.resume.empty()) throw Error("--out", "is required (the dataset directory to create)");
-  const datasets::Shard shard = o.shard.empty() ? datasets::Shard{} : parse_shard(o.shard);
+  const datasets::Shard shard = o.shard.empty() ? datasets::Shard{} : datasets::parse_shard(o.shard);
 
   const auto start = std::chrono::steady_clock::now();
   datasets::WriteOptions write;
@@ -134,6 +92,30 @@ void run_gen(const GenOptions& o, const CLI::App& app) {
 
 }  // namespace
 
+std::string part_kinds_text() {
+  std::string text;
+  for (const std::string& kind : datasets::part_kinds()) text += (text.empty() ? "" : ", ") + kind;
+  return text;
+}
+
+std::vector<datasets::PartSpec> parts_from_flag(const std::string& text) {
+  std::vector<datasets::PartSpec> parts;
+  for (const std::string& item : split_list(text)) {
+    datasets::PartSpec spec;
+    if (item.size() > 4 && (item.ends_with(".stl") || item.ends_with(".STL"))) {
+      spec.kind = "stl";
+      spec.stl_path = item;
+      spec.name = std::filesystem::path(item).stem().string();
+    } else {
+      spec.kind = item;
+    }
+    datasets::validate(spec, "--parts " + item);
+    parts.push_back(spec);
+  }
+  if (parts.empty()) throw Error("--parts", "no part kinds given");
+  return parts;
+}
+
 void add_gen_command(CLI::App& app) {
   auto opts = std::make_shared<GenOptions>();
   CLI::App* gen = app.add_subcommand(
@@ -150,15 +132,16 @@ void add_gen_command(CLI::App& app) {
       "whatever --threads.");
   gen->add_option("--out,-o", opts->out, "dataset directory to create (refused if it exists, unless --force)");
   gen->add_option("--scenes,-n", opts->scenes, "number of scenes to generate")->check(CLI::Range(1, 10000000));
-  gen->add_option("--seed,-s", opts->seed, "random seed of the dataset (overrides the config file's \"seed\"; default 1)");
+  gen->add_option("--seed,-s", opts->seed, "random seed of the dataset (overrides the config file's \"seed\"; default " + shown(datasets::DatasetConfig{}.seed) + ")");
   gen->add_option("--config,-c", opts->config_file,
                   "JSON configuration: {\"seed\", \"split\", \"pile\": {\"bin\", \"parts\", \"count\", "
                   "\"drop_height_mm\", \"physics\"}, \"sensor\": {...}}; see --print-config for every key")
       ->check(CLI::ExistingFile);
   gen->add_option("--parts,-p", opts->parts,
-                  "part mix, comma separated, equal weights: box, cylinder, nut, washer, tube, l_bracket, bolt "
-                  "(default dimensions) or paths to .stl files in mm (overrides the config's \"parts\")");
-  gen->add_option("--count", opts->count, "parts per scene (overrides the config's pile.count; default 20)")
+                  "part mix, comma separated, equal weights: " + part_kinds_text() +
+                      " (default dimensions) or paths to .stl files in mm (overrides the config's \"parts\")");
+  gen->add_option("--count", opts->count,
+                  "parts per scene (overrides the config's pile.count; default " + shown(datasets::DatasetConfig{}.pile.count) + ")")
       ->check(CLI::Range(1, 2000));
   gen->add_option("--threads,-j", opts->threads, "scenes generated in parallel (0 = all cores; default 1)")
       ->check(CLI::Range(0, 1024));

@@ -9,6 +9,10 @@
 
 #include <CLI/CLI.hpp>
 
+namespace fge::datasets {
+struct PartSpec;
+}
+
 namespace fge::cli {
 
 void add_grasp_command(CLI::App& app);   // cmd_grasp.cpp: depth map -> ranked grasps + overlay
@@ -19,6 +23,21 @@ void add_demo_command(CLI::App& app);    // cmd_demo.cpp: pile + render + grasp,
 void add_compare_command(CLI::App& app); // cmd_compare.cpp: every kernel against naive, identical and timed
 void add_regress_command(CLI::App& app); // cmd_regress.cpp: a dataset against a golden file of grasps
 void add_eval_command(CLI::App& app);    // cmd_eval.cpp: bin-clearing trials judged in simulation (Table I)
+
+// "a,b,,c" -> {"a", "b", "c"}: a comma-separated flag value (`sep` for other lists); empty items dropped.
+inline std::vector<std::string> split_list(const std::string& text, char sep = ',') {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, sep);)
+    if (!item.empty()) items.push_back(item);
+  return items;
+}
+
+// --parts (gen, demo, eval): part kind names with default dimensions, or .stl files (the file's
+// stem names the model), each checked; cmd_gen.cpp.
+std::vector<datasets::PartSpec> parts_from_flag(const std::string& text);
+// The part kinds --parts takes, for help texts ("box, cylinder, nut, ..."); cmd_gen.cpp.
+std::string part_kinds_text();
 
 // A shipped gripper may be named without a path: `two_finger` -> <source>/grippers/two_finger.json.
 inline std::string resolve_gripper(const std::string& name) {

@@ -508,6 +508,20 @@ std::string first_difference(const nlohmann::json& a, const nlohmann::json& b, c
 
 }  // namespace
 
+Shard parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  auto number = [&](const std::string& part) {
+    if (part.empty() || part.size() > 7 || part.find_first_not_of("0123456789") != std::string::npos)
+      throw Error("--shard " + text, "must be I/N with whole numbers, 0 <= I < N (e.g. 0/4)");
+    return std::stoi(part);
+  };
+  if (slash == std::string::npos) number("");
+  const Shard shard{number(text.substr(0, slash)), number(text.substr(slash + 1))};
+  if (shard.count < 1 || shard.index >= shard.count)
+    throw Error("--shard " + text, "must be I/N with 0 <= I < N (e.g. 0/4)");
+  return shard;
+}
+
 std::string mesh_to_ply(const sensor::TriangleMesh& mesh) {
   std::string out = "ply\nformat ascii 1.0\ncomment fge procedural part " + mesh.name + ", mm\n";
   out += "element vertex " + std::to_string(mesh.vertices.size()) + "\nproperty float x\nproperty float y\nproperty float z\n";

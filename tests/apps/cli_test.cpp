@@ -5,17 +5,21 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "fge/core/camera.h"
-#include "fge/pipeline/depth_io.h"
-#include "fge/pipeline/synthetic_scene.h"
+#include "fge/kernels/registry.h"
+#include "fge/pipeline.h"
 
 namespace {
 
@@ -40,11 +44,12 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-Outcome fge(const std::string& args) {
+// Runs `binary` (the `fge` command by default) with `args`.
+Outcome fge(const std::string& args, const std::string& binary = FGE_BINARY) {
   static int counter = 0;
   const fs::path out = scratch("stdout" + std::to_string(counter)), err = scratch("stderr" + std::to_string(counter));
   ++counter;
-  const std::string cmd = std::string(FGE_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = binary + " " + args + " >" + out.string() + " 2>" + err.string();
   const int raw = std::system(cmd.c_str());
   Outcome r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -178,6 +183,120 @@ TEST(Cli, Bad_input_gives_one_line_naming_it_and_status_2) {
   expect_bad_input("grasp --calibration " + bad_config + out, bad_config);
   // An output directory that cannot be created.
   expect_bad_input("grasp --out /proc/fge_cannot_write_here", "/proc/fge_cannot_write_here");
+}
+
+// A kernel error raised on a worker thread (candidates on 2 threads, each kernel call on 2 more)
+// reaches main(): one line naming the kernel, exit status 2. Before the candidates ran on
+// fge::parallel_for, an fge::Error in a candidate thread called std::terminate (SIGABRT).
+TEST(Cli, A_kernel_error_on_worker_threads_gives_status_2_with_its_message) {
+  const std::string out = " --out " + scratch("failing_kernel").string();
+  for (const char* threads : {" --threads 2 --kernel-threads 2", " --threads 1 --kernel-threads 2", " --threads 2"}) {
+    SCOPED_TRACE(threads);
+    const Outcome r = fge(std::string("grasp --kernel failing_test") + threads + out, FGE_FAILING_KERNEL_BINARY);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("fge: error: kernel failing_test: injected failure in ROI row ", 0), 0u) << r.err;
+  }
+  // The same binary with a real kernel works: the failure is the kernel's alone.
+  EXPECT_EQ(fge("grasp --kernel fast --threads 2 --kernel-threads 2" + out, FGE_FAILING_KERNEL_BINARY).status, 0);
+}
+
+// A .npy file as written by --dump-maps (version 1.0, little-endian, C order): shape and raw bytes.
+struct Npy {
+  std::string descr;
+  std::vector<long> shape;
+  std::string data;
+};
+Npy read_npy(const fs::path& path) {
+  const std::string bytes = slurp(path);
+  Npy n;
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8)) << path;
+  if (bytes.size() < 10) return n;
+  const std::size_t header_len = static_cast<unsigned char>(bytes[8]) | static_cast<unsigned char>(bytes[9]) << 8;
+  const std::string header = bytes.substr(10, header_len);
+  const std::size_t d = header.find("'descr': '") + 10;
+  n.descr = header.substr(d, header.find('\'', d) - d);
+  std::istringstream shape(header.substr(header.find("'shape': (") + 10));
+  for (long v; shape >> v;) {
+    n.shape.push_back(v);
+    char sep;
+    if (!(shape >> sep) || sep != ',') break;
+  }
+  n.data = bytes.substr(10 + header_len);
+  return n;
+}
+
+// --dump-maps writes what compare-kernels checks at level 1: for every candidate, the pipeline's
+// own window and thresholds (candidate_search, threshold_contact / threshold_collision) counted by
+// naive give T_i and C_i integer for integer, here against the maps of the fast kernel. Plus the
+// false-colour PNGs; and without the flag no maps folder appears.
+TEST(Cli, Dump_maps_writes_the_counts_compare_kernels_checks) {
+  const Files f = scene_files();
+  const std::string input = "grasp --kernel fast --depth " + f.depth + " --camera " + f.camera;
+  const fs::path out = scratch("dump_out"), maps = scratch("dump_maps");
+  fs::remove_all(maps);
+  const Outcome r = fge(input + " --dump-maps " + maps.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json doc = nlohmann::json::parse(slurp(out / "grasps.json"));
+  const nlohmann::json index = nlohmann::json::parse(slurp(maps / "maps.json"));
+  // The run again in process, from the files it kept and the configuration it recorded.
+  fge::pipeline::PipelineConfig config;
+  fge::pipeline::from_json(doc.at("config"), config, "grasps.json");
+  const fge::CameraIntrinsics camera = fge::load_camera(f.camera);
+  const fge::Image<float> depth = fge::pipeline::load_depth(f.depth, camera, config.depth);
+  const fge::pipeline::GripperDescription gripper = fge::pipeline::load_gripper(doc.at("input").at("gripper"));
+  const fge::pipeline::PipelineResult ref = fge::pipeline::run_pipeline(depth, camera, gripper, config);
+  ASSERT_EQ(index.at("candidates").size(), ref.segmentation.candidates.size());
+  const fge::pipeline::GripperModel& model = ref.gripper;
+  const int n = model.orientations();
+  const auto naive_contact = fge::kernels::find_kernel("naive").prepare(model.contact, depth.size());
+  const auto naive_collision = fge::kernels::find_kernel("naive").prepare(model.collision, depth.size());
+  const std::vector<std::int32_t> thresholds = fge::pipeline::contact_thresholds(config.graspability, model);
+  fge::Image<std::uint8_t> contact(depth.width(), depth.height(), 0), collision(depth.width(), depth.height(), 0);
+  int checked = 0;
+  for (std::size_t k = 0; k < ref.segmentation.candidates.size(); ++k) {
+    const nlohmann::json& entry = index.at("candidates")[k];
+    if (!entry.contains("folder")) continue;
+    SCOPED_TRACE("candidate " + std::to_string(k));
+    const fge::pipeline::CandidateSearch s =
+        fge::pipeline::candidate_search(ref.segmentation.candidates[k], model, depth.size(), config.graspability);
+    EXPECT_EQ(entry.at("roi"), nlohmann::json({s.roi.x, s.roi.y, s.roi.width, s.roi.height}));
+    EXPECT_EQ(entry.at("window"), nlohmann::json({s.window.x, s.window.y, s.window.width, s.window.height}));
+    EXPECT_EQ(entry.at("contact_threshold"), nlohmann::json(thresholds));
+    fge::pipeline::threshold_contact(ref.height_map, s.surface_height_mm, s.window, contact);
+    std::vector<fge::Image<std::int32_t>> t(n), c(n);
+    naive_contact->count(contact.view(), s.roi, 0, t);
+    ASSERT_TRUE(s.counts_collision);
+    fge::pipeline::threshold_collision(ref.height_map, s.surface_height_mm - s.depth_below_surface_mm,
+                                       config.graspability.invalid_is_collision, s.window, collision);
+    naive_collision->count(collision.view(), s.roi, config.graspability.border_is_collision ? 1 : 0, c);
+    const fs::path folder = maps / entry.at("folder").get<std::string>();
+    for (const auto& [file, counts] : {std::pair{"T.npy", &t}, std::pair{"C.npy", &c}}) {
+      const Npy npy = read_npy(folder / file);
+      EXPECT_EQ(npy.descr, "<i4") << file;
+      ASSERT_EQ(npy.shape, (std::vector<long>{n, s.roi.height, s.roi.width})) << file;
+      std::string expected;
+      for (const auto& map : *counts)
+        expected.append(reinterpret_cast<const char*>(map.data()), map.pixels().size() * sizeof(std::int32_t));
+      EXPECT_TRUE(npy.data == expected) << file << " differs from naive's counts";
+    }
+    const Npy wt = read_npy(folder / "W_t.npy");
+    ASSERT_EQ(wt.shape, (std::vector<long>{s.window.height, s.window.width}));
+    for (int y = 0; y < s.window.height; ++y)
+      for (int x = 0; x < s.window.width; ++x)
+        ASSERT_EQ(wt.data[static_cast<std::size_t>(y) * s.window.width + x], contact(s.window.x + x, s.window.y + y));
+    for (const char* png : {"W_t.png", "W_c.png", "T_0.png", "C_0.png", "graspable_0.png", "G_0.png"})
+      EXPECT_FALSE(cv::imread((folder / png).string()).empty()) << png;
+    for (const char* npy : {"W_c.npy", "graspable.npy", "G.npy"}) EXPECT_TRUE(fs::exists(folder / npy)) << npy;
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
+  // Off by default: the same run without the flag writes no maps and the same grasps.
+  const fs::path plain = scratch("dump_plain");
+  fs::remove_all(plain);
+  ASSERT_EQ(fge(input + " --out " + plain.string()).status, 0);
+  EXPECT_EQ(nlohmann::json::parse(slurp(plain / "grasps.json")).at("grasps"), doc.at("grasps"));
+  EXPECT_FALSE(fs::exists(plain / "maps.json"));
 }
 
 TEST(Cli, Demo_piles_renders_and_grasps_reproducibly) {

@@ -119,12 +119,9 @@ struct WorkUnit {
 // static benchmark, one unit per row and scene).
 std::vector<WorkUnit> work_units(const TrialConfig& config);
 
-struct Shard {
-  int index = 0;
-  int count = 1;
-};
-// "I/N" -> {I, N}; throws fge::Error naming --shard for anything else (0 <= I < N).
-Shard parse_shard(const std::string& text);
+// --shard I/N: the datasets' one shard type and parser.
+using datasets::Shard;
+using datasets::parse_shard;
 // The units shard `shard` runs: those whose index is congruent to shard.index modulo shard.count.
 std::vector<int> shard_units(int unit_count, Shard shard);
 

@@ -45,6 +45,8 @@ struct Shard {
   int index = 0;  // 0 <= index < count
   int count = 1;  // 1 = the whole dataset
 };
+// "I/N" (whole numbers, 0 <= I < N) -> {I, N}; fge::Error naming "--shard TEXT" otherwise.
+Shard parse_shard(const std::string& text);
 
 struct WriteOptions {
   int threads = 1;     // scenes generated in parallel (0 = all hardware threads)
