@@ -22,11 +22,18 @@
 namespace fge::cli {
 namespace {
 
+// The pile's defaults are the library's (pile.h): the same real pile as `fge gen`'s.
+std::string default_part_kinds() {
+  std::string kinds;
+  for (const auto& spec : datasets::PileConfig{}.parts) kinds += (kinds.empty() ? "" : ",") + spec.kind;
+  return kinds;
+}
+
 struct DemoOptions {
-  std::string out = "out/demo", config, parts = "nut,washer,l_bracket,bolt,box", grippers = "two_finger,vacuum";
+  std::string out = "out/demo", config, parts = default_part_kinds(), grippers = "two_finger,vacuum";
   std::string kernel = "auto";
   std::uint64_t seed = 1;
-  int count = 15, scene = 0;
+  int count = datasets::PileConfig{}.count, scene = 0;
 };
 
 void run_demo(const DemoOptions& o) {
@@ -61,7 +68,9 @@ void run_demo(const DemoOptions& o) {
   sensor::write_frame(scene.frame, (out / "frame").string());
   // The bin's inside at floor level is the workspace: the rim, walls and table still count as
   // obstacles, never as candidates.
-  const Rect inside = datasets::bin_image_region(config.pile.bin, scene.frame.camera, scene.frame.camera_pose).inner_at_floor;
+  const Rect inside = datasets::bin_image_region(config.pile.bin, scene.frame.camera, scene.frame.camera_pose,
+                                                 config.pile.compartment)
+                          .inner_at_floor;
   if (inside.empty()) throw Error("bin", "the bin's inside is not in the camera's view");
   Image<std::uint8_t> workspace(scene.frame.camera.width, scene.frame.camera.height, 0);
   for (int y = inside.y; y < inside.bottom(); ++y)

@@ -88,6 +88,10 @@ void run_gen(const GenOptions& o, const CLI::App& app) {
             << summary.fell_out << " fell out of the bin, " << summary.unsettled << " scenes hit the step limit) in ";
   std::cerr.precision(1);
   std::cerr << seconds << " s to " << where << "\n";
+  std::cerr.precision(2);
+  std::cerr << "fge gen: piles: median " << summary.median_layers_at_centre << " layers at the centre and "
+            << 100 * summary.median_resting_on_parts << "% of parts resting on other parts (over scenes), median "
+            << "visib_fract " << summary.median_visib_fract << " (over parts)\n";
 }
 
 }  // namespace

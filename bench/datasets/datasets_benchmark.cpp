@@ -1,62 +1,109 @@
-// Scene generation rates: physics piling alone (10 and 30 parts) and the whole scene (pile +
-// structured-light render at 640x480), reported as scenes per second. Each iteration is a new
-// scene index, so the rate averages over different piles.
+// Scene generation split into its stages, for piles of 30, 100 and 300 parts of the default part
+// mix (pile.h) in the default bin, everything on one thread, reported as scenes per second (CPU
+// time of the one thread):
+//   BM_Pile/N         physics only: dropping and settling the pile (pile_parts);
+//   BM_Render/N       the structured-light render of a pile made once (sensor::render, 640 x 480);
+//   BM_WriteScene/N   one whole scene written by write_dataset (pile + render + ground truth +
+//                     files), so writing is what it takes beyond the other two;
+//   BM_PileBaseline/N the physics with the settings before the speed work, the baseline the
+//                     defaults are compared with in the same run (the ratio goes in the notes).
+// Each iteration is a new scene (index or seed), so the rates average over different piles.
+
+#include <filesystem>
+#include <string>
+#include <unistd.h>
 
 #include <benchmark/benchmark.h>
 
+#include "fge/core/random.h"
+#include "fge/datasets/dataset.h"
 #include "fge/datasets/generate.h"
+#include "fge/raycast_sensor/sensor.h"
 
 namespace {
 
 using fge::datasets::DatasetConfig;
 
-DatasetConfig mixed_config(int count) {
+DatasetConfig config_of(int count) {
   DatasetConfig config;
-  config.pile.parts = {{.kind = "nut"}, {.kind = "washer"}, {.kind = "bolt"}};
   config.pile.count = count;
   config.sensor.threads = 1;
   return config;
 }
 
-void report(benchmark::State& state, long long parts, long long steps) {
+void report(benchmark::State& state, long long parts, long long steps, double layers = 0, double resting = 0) {
+  const double n = double(state.iterations());
   state.SetItemsProcessed(state.iterations());  // items = scenes
-  state.counters["parts_per_scene"] = benchmark::Counter(double(parts) / double(state.iterations()));
-  state.counters["steps_per_scene"] = benchmark::Counter(double(steps) / double(state.iterations()));
+  state.counters["parts"] = benchmark::Counter(double(parts) / n);
+  state.counters["steps"] = benchmark::Counter(double(steps) / n);
+  if (layers > 0) {
+    state.counters["layers"] = benchmark::Counter(layers / n);    // mean layers at the centre
+    state.counters["on_parts"] = benchmark::Counter(resting / n); // mean share resting on parts
+  }
 }
 
-void BM_PilePartsIntoBin(benchmark::State& state) {
-  const DatasetConfig config = mixed_config(static_cast<int>(state.range(0)));
+void run_piles(benchmark::State& state, const DatasetConfig& config) {
+  const auto models = fge::datasets::make_models(config);
+  int scene = 0;
+  long long parts = 0, steps = 0;
+  double layers = 0, resting = 0;
+  for (auto _ : state) {
+    const auto pile = fge::datasets::pile_parts(config.pile, models, fge::derive_key(config.seed, scene++));
+    parts += pile.parts.size();
+    steps += pile.steps;
+    layers += pile.stats.layers_at_centre;
+    resting += pile.stats.resting_on_parts;
+    benchmark::DoNotOptimize(pile.parts.data());
+  }
+  report(state, parts, steps, layers, resting);
+}
+
+void BM_Pile(benchmark::State& state) { run_piles(state, config_of(static_cast<int>(state.range(0)))); }
+BENCHMARK(BM_Pile)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
+
+void BM_PileBaseline(benchmark::State& state) {
+  DatasetConfig config = config_of(static_cast<int>(state.range(0)));
+  config.pile.physics.time_step_s = 1.0 / 480.0;
+  config.pile.physics.max_steps = 2000;
+  run_piles(state, config);
+}
+BENCHMARK(BM_PileBaseline)->Arg(30)->Arg(100)->Unit(benchmark::kMillisecond);
+
+void BM_Render(benchmark::State& state) {
+  const DatasetConfig config = config_of(static_cast<int>(state.range(0)));
   const auto models = fge::datasets::make_models(config);
   fge::datasets::GenerateOptions options;
   options.render = false;
-  int scene = 0;
-  long long parts = 0, steps = 0;
+  const auto piled = fge::datasets::generate_scene(config, models, 0, options);
+  fge::sensor::SensorConfig sensor = config.sensor;
+  sensor.threads = 1;
+  std::uint64_t key = 0;
   for (auto _ : state) {
-    auto generated = fge::datasets::generate_scene(config, models, scene++, options);
-    parts += generated.pile.parts.size();
-    steps += generated.pile.steps;
-    benchmark::DoNotOptimize(generated.pile.parts.data());
+    const auto frame = fge::sensor::render(piled.scene, sensor, key++);
+    benchmark::DoNotOptimize(frame.depth_mm.data());
   }
-  report(state, parts, steps);
+  report(state, static_cast<long long>(piled.pile.parts.size()), 0);
 }
-BENCHMARK(BM_PilePartsIntoBin)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Render)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
 
-void BM_GenerateScene(benchmark::State& state) {
-  const DatasetConfig config = mixed_config(static_cast<int>(state.range(0)));
-  const auto models = fge::datasets::make_models(config);
-  fge::datasets::GenerateOptions options;
-  options.sensor_threads = 1;
-  int scene = 0;
+void BM_WriteScene(benchmark::State& state) {
+  DatasetConfig config = config_of(static_cast<int>(state.range(0)));
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("fge_bench_write_" + std::to_string(::getpid()))).string();
+  fge::datasets::WriteOptions options;
+  options.threads = 1;
+  options.force = true;
   long long parts = 0, steps = 0;
   for (auto _ : state) {
-    auto generated = fge::datasets::generate_scene(config, models, scene++, options);
-    parts += generated.pile.parts.size();
-    steps += generated.pile.steps;
-    benchmark::DoNotOptimize(generated.frame.depth_mm.data());
+    ++config.seed;
+    const auto summary = fge::datasets::write_dataset(config, 1, dir, options);
+    parts += summary.parts;
+    steps += summary.steps;
   }
+  std::filesystem::remove_all(dir);
   report(state, parts, steps);
 }
-BENCHMARK(BM_GenerateScene)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WriteScene)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

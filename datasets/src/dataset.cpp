@@ -165,7 +165,7 @@ void write_scene(const DatasetConfig& config, const std::vector<Part>& models, i
   }
   const nlohmann::json pile = {{"scene_key", g.scene_key}, {"dropped", g.pile.dropped}, {"fell_out", g.pile.fell_out},
                                {"steps", g.pile.steps}, {"settled", g.pile.settled}, {"parts", pile_parts},
-                               {"bin_instance_id", kBinInstanceId},
+                               {"bin_instance_id", kBinInstanceId}, {"stats", to_json(g.pile.stats)},
                                {"median_visib_fract", visib_fracts.empty() ? 0.0 : median(visib_fracts)}};
   write_file(dir / "scene_camera.json", json_text(scene_camera));
   write_file(dir / "scene_gt.json", json_text({{"0", gt}}));
@@ -322,7 +322,7 @@ nlohmann::json build_manifest(const fs::path& root, const DatasetConfig& config,
   const SceneRange range = shard_range(scenes, shard);
   summary = {};
   summary.scenes = range.end - range.first;
-  std::vector<double> visib_fracts;
+  std::vector<double> visib_fracts, layers, resting;
   for (int k = range.first; k < range.end; ++k) {
     const fs::path info_file = root / scene_folder(config.split, k) / "scene_gt_info.json";
     const nlohmann::json info = read_json(info_file);
@@ -335,8 +335,13 @@ nlohmann::json build_manifest(const fs::path& root, const DatasetConfig& config,
     summary.fell_out += json::to_int(member(pile, "fell_out", file), file, "fell_out");
     summary.steps += json::to_integer(member(pile, "steps", file), file, "steps");
     summary.unsettled += json::to_bool(member(pile, "settled", file), file, "settled") ? 0 : 1;
+    const nlohmann::json& stats = member(pile, "stats", file);
+    layers.push_back(json::to_number(member(stats, "layers_at_centre", file), file, "stats.layers_at_centre"));
+    resting.push_back(json::to_number(member(stats, "resting_on_parts", file), file, "stats.resting_on_parts"));
   }
   summary.median_visib_fract = visib_fracts.empty() ? 0.0 : median(visib_fracts);
+  summary.median_layers_at_centre = layers.empty() ? 0.0 : median(layers);
+  summary.median_resting_on_parts = resting.empty() ? 0.0 : median(resting);
   std::vector<std::string> paths;
   for (const auto& entry : fs::recursive_directory_iterator(root))
     if (entry.is_regular_file()) {
@@ -356,7 +361,9 @@ nlohmann::json build_manifest(const fs::path& root, const DatasetConfig& config,
       {"config", to_json(config)},
       {"versions", {{"fge", FGE_VERSION_STRING}, {"bullet", BT_BULLET_VERSION}, {"opencv", CV_VERSION}}},
       {"summary", {{"parts", summary.parts}, {"fell_out", summary.fell_out}, {"unsettled_scenes", summary.unsettled},
-                   {"physics_steps", summary.steps}, {"median_visib_fract", summary.median_visib_fract}}},
+                   {"physics_steps", summary.steps}, {"median_visib_fract", summary.median_visib_fract},
+                   {"median_layers_at_centre", summary.median_layers_at_centre},
+                   {"median_resting_on_parts", summary.median_resting_on_parts}}},
       {"files", file_list}};
   if (shard.count > 1) manifest["shard"] = shard_json(shard, scenes);
   return manifest;

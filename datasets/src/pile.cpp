@@ -14,33 +14,46 @@
 namespace fge::datasets {
 namespace {
 
-// Stream ids under the scene key: parts use their drop index (small), waves use these.
-constexpr std::uint64_t kWaveStream = 1ull << 40;
+// Stream ids under the scene key: part k of the drop order uses k.
 
-// Drop cells: a grid over the bin's inside, one part per cell, so no two parts start overlapping.
-struct DropGrid {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // of the region filled
-  double spacing = 0, usable_x = 0, usable_y = 0, pitch_x = 0, pitch_y = 0;
-  int nx = 0, ny = 0;
-  float max_radius = 0;
-  int per_layer() const { return nx * ny; }
+// Where parts are dropped: the region filled, each model's bounding radius about its part frame
+// origin, and how many parts a batch drops (about one layer of the region).
+struct DropPlan {
+  BinRegion region;
+  std::vector<float> radius;  // per model
+  int batch = 1;
 };
 
-DropGrid drop_grid(const BinRegion& region, const std::vector<Part>& models) {
-  DropGrid g;
-  for (const auto& m : models) g.max_radius = std::max(g.max_radius, bounding_radius(m.mesh));
-  g.centre = region.centre();
-  g.spacing = 2.0 * g.max_radius + 1.0;
-  g.usable_x = region.length() - 2.0;
-  g.usable_y = region.width() - 2.0;
-  if (g.usable_x < g.spacing || g.usable_y < g.spacing)
-    throw Error("bin", "inner size " + std::to_string(region.length()) + " x " + std::to_string(region.width()) +
-                           " mm is too small for parts " + std::to_string(2 * g.max_radius) + " mm across");
-  g.nx = static_cast<int>(g.usable_x / g.spacing);
-  g.ny = static_cast<int>(g.usable_y / g.spacing);
-  g.pitch_x = g.usable_x / g.nx;
-  g.pitch_y = g.usable_y / g.ny;
-  return g;
+DropPlan drop_plan(const BinConfig& bin, int compartment, const std::vector<PartSpec>& mix, const std::vector<Part>& models,
+                   int count) {
+  DropPlan plan;
+  plan.region = bin_region(bin, compartment);
+  const double room = std::min(plan.region.length(), plan.region.width());
+  double total_weight = 0, mean_area = 0, mean_volume = 0;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const float r = bounding_radius(models[i].mesh);
+    if (2.0 * r > room)
+      throw Error("bin", "inner size " + std::to_string(plan.region.length()) + " x " + std::to_string(plan.region.width()) +
+                             " mm is too small for parts " + std::to_string(2 * r) + " mm across (" + models[i].mesh.name + ")");
+    plan.radius.push_back(r);
+    const Eigen::Vector3f e = mesh_max(models[i].mesh) - mesh_min(models[i].mesh);
+    // Lying on its largest face, a part covers about the two largest extents of its box.
+    float a = e.x() * e.y() * e.z() / e.minCoeff();
+    total_weight += mix[i].weight;
+    mean_area += mix[i].weight * a;
+    mean_volume += mix[i].weight * double(e.x()) * e.y() * e.z();
+  }
+  mean_area /= total_weight;
+  mean_volume /= total_weight;
+  const double area = plan.region.length() * plan.region.width();
+  plan.batch = std::max(1, static_cast<int>(area / mean_area));
+  // Even packed like their bounding boxes, this many parts would not fit below the rim.
+  if (count * mean_volume > area * bin.wall_height_mm)
+    throw Error("count", std::to_string(count) + " parts do not fit into the " + std::to_string(int(plan.region.length())) +
+                             " x " + std::to_string(int(plan.region.width())) + " x " + std::to_string(int(bin.wall_height_mm)) +
+                             " mm region (their bounding boxes alone fill " +
+                             std::to_string(int(count * mean_volume / (area * bin.wall_height_mm) * 100)) + "% of it)");
+  return plan;
 }
 
 // The model of a dropped part, chosen by the mix's weights from the part's own stream.
@@ -51,49 +64,53 @@ int choose_model(const std::vector<PartSpec>& mix, double total_weight, CounterR
   return model;
 }
 
-// Cell order for `count` drops: shuffled within each layer so low layers fill first.
-std::vector<int> cell_order(const DropGrid& grid, int count, CounterRng& rng) {
-  const int per_layer = grid.per_layer();
-  std::vector<int> cells;
-  for (int layer = 0; layer * per_layer < count; ++layer) {
-    std::vector<int> order(per_layer);
-    for (int i = 0; i < per_layer; ++i) order[i] = layer * per_layer + i;
-    for (int i = per_layer - 1; i > 0; --i) std::swap(order[i], order[rng.below(i + 1)]);
-    cells.insert(cells.end(), order.begin(), order.end());
-  }
-  return cells;
-}
-
 struct LivePart {
   int handle;
   int drop_index;
 };
 
-// Adds `to_drop` parts above the bin (above the rim, or above the highest part already in it).
-void drop_wave(const PileConfig& config, const DropGrid& grid, int wave, int to_drop, PhysicsWorld& world,
-               std::vector<LivePart>& live, int& next_drop, std::uint64_t scene_key) {
-  CounterRng wave_rng(derive_key(scene_key, kWaveStream + wave));
-  double base_z = config.bin.wall_height_mm;
-  for (const auto& l : live) base_z = std::max(base_z, double(world.pose(l.handle).translation().z()) + grid.max_radius);
-  base_z += config.drop_height_mm + grid.max_radius;
+// Adds `to_drop` parts above the bin: each at a random pose from its own stream, its centre at a
+// random point of the region (kept one radius from the walls where the region allows), as low as
+// it can start: its bounding sphere clear of the rim (or of the highest part already in the bin),
+// raised over every sphere dropped before it in this batch until the two do not overlap.
+void drop_batch(const PileConfig& config, const DropPlan& plan, int to_drop, PhysicsWorld& world,
+                std::vector<LivePart>& live, int& next_drop, std::uint64_t scene_key) {
+  double floor_z = config.bin.wall_height_mm;
+  for (const auto& l : live)
+    floor_z = std::max(floor_z, double(world.pose(l.handle).translation().z()) + plan.radius[world.model_of(l.handle)]);
+  floor_z += config.drop_height_mm;
   double total_weight = 0;
   for (const auto& spec : config.parts) total_weight += spec.weight;
-  const std::vector<int> cells = cell_order(grid, to_drop, wave_rng);
-  const int per_layer = grid.per_layer();
-  const double slack_x = std::max(0.0, grid.pitch_x - 2.0 * grid.max_radius);
-  const double slack_y = std::max(0.0, grid.pitch_y - 2.0 * grid.max_radius);
+  struct Sphere {
+    Eigen::Vector3d centre;
+    double radius;
+  };
+  std::vector<Sphere> spheres;
+  constexpr double kGapMm = 0.5;
   for (int j = 0; j < to_drop; ++j) {
     const int drop_index = next_drop++;
     CounterRng rng(derive_key(scene_key, static_cast<std::uint64_t>(drop_index)));
     const int model = choose_model(config.parts, total_weight, rng);
     const Eigen::Quaterniond rotation = random_rotation(rng);
-    const int cell = cells[j], layer = cell / per_layer, ix = (cell % per_layer) % grid.nx, iy = (cell % per_layer) / grid.nx;
+    const double r = plan.radius[model];
+    const BinRegion& g = plan.region;
+    const double mx = std::min(r, g.length() / 2), my = std::min(r, g.width() / 2);
+    Eigen::Vector3d c(rng.uniform(g.x0 + mx, g.x1 - mx), rng.uniform(g.y0 + my, g.y1 - my), floor_z + r);
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const auto& s : spheres) {
+        const double need = r + s.radius + kGapMm, dxy2 = (c.head<2>() - s.centre.head<2>()).squaredNorm();
+        if (dxy2 >= need * need) continue;
+        const double lift = std::sqrt(need * need - dxy2);
+        if (std::abs(c.z() - s.centre.z()) >= lift) continue;
+        c.z() = s.centre.z() + lift;
+        moved = true;
+      }
+    }
+    spheres.push_back({c, r});
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = rotation.toRotationMatrix();
-    pose.translation() =
-        Eigen::Vector3d(grid.centre.x() - grid.usable_x / 2 + grid.pitch_x * (ix + 0.5) + slack_x * rng.uniform(-0.5, 0.5),
-                        grid.centre.y() - grid.usable_y / 2 + grid.pitch_y * (iy + 0.5) + slack_y * rng.uniform(-0.5, 0.5),
-                        base_z + grid.spacing * layer);
+    pose.translation() = c;
     live.push_back({world.add_part(model, pose), drop_index});
   }
 }
@@ -127,6 +144,40 @@ std::vector<PlacedPart> placed_parts(const PhysicsWorld& world, const std::vecto
     parts.push_back(placed);
   }
   return parts;
+}
+
+// Drops parts of the mix into `world` (which holds `live`) until config.count rest in the region:
+// batches of plan.batch parts, each batch given the time to fall (the drop height plus two of the
+// largest parts, and a little more to land) before the next; then the pile settles and parts that
+// ended outside the region are replaced, in up to max_drop_waves waves. Drop indices start at
+// `next_drop`. Returns the pile without its statistics.
+Pile fill_bin(const PileConfig& config, const std::vector<Part>& models, PhysicsWorld& world, std::vector<LivePart>& live,
+              int next_drop, std::uint64_t key) {
+  const DropPlan plan = drop_plan(config.bin, config.compartment, config.parts, models, config.count);
+  const double largest = *std::max_element(plan.radius.begin(), plan.radius.end());
+  const double fall_s = std::sqrt(2.0 * (config.drop_height_mm + 4.0 * largest) / config.physics.gravity_mm_s2) + 0.05;
+  const int fall_steps = static_cast<int>(std::ceil(fall_s / config.physics.time_step_s));
+  Pile pile;
+  for (int wave = 0; wave < config.physics.max_drop_waves; ++wave) {
+    int to_drop = config.count - static_cast<int>(live.size());
+    if (to_drop <= 0) break;
+    pile.dropped += to_drop;
+    while (to_drop > 0) {
+      const int n = std::min(to_drop, plan.batch);
+      drop_batch(config, plan, n, world, live, next_drop, key);
+      to_drop -= n;
+      if (to_drop > 0) {
+        world.step(fall_steps);
+        pile.steps += fall_steps;
+      }
+    }
+    const auto settled = world.settle();
+    pile.steps += settled.steps;
+    pile.settled = settled.settled;
+    pile.fell_out += remove_fallen(config.bin, config.compartment, models, world, live);
+  }
+  pile.parts = placed_parts(world, live);
+  return pile;
 }
 
 // How many of the mesh's triangles the vertical line through (x, y) crosses; `xy` holds its vertices
@@ -239,22 +290,9 @@ Pile pile_parts(const PileConfig& config, const std::vector<Part>& models, std::
   if (models.size() != config.parts.size())
     throw Error("pile", "got " + std::to_string(models.size()) + " part models for " +
                             std::to_string(config.parts.size()) + " part specs");
-  const DropGrid grid = drop_grid(bin_region(config.bin, config.compartment), models);
   PhysicsWorld world(config.bin, config.physics, models);
   std::vector<LivePart> live;
-  Pile pile;
-  int next_drop = 0;
-  for (int wave = 0; wave < config.physics.max_drop_waves; ++wave) {
-    const int to_drop = config.count - static_cast<int>(live.size());
-    if (to_drop <= 0) break;
-    drop_wave(config, grid, wave, to_drop, world, live, next_drop, scene_key);
-    pile.dropped += to_drop;
-    const auto settled = world.settle();
-    pile.steps += settled.steps;
-    pile.settled = settled.settled;
-    pile.fell_out += remove_fallen(config.bin, config.compartment, models, world, live);
-  }
-  pile.parts = placed_parts(world, live);
+  Pile pile = fill_bin(config, models, world, live, 0, scene_key);
   pile.stats = pile_stats(config.bin, config.physics, models, pile.parts, config.compartment);
   return pile;
 }
@@ -290,7 +328,6 @@ Pile refill_pile(const PileConfig& config, const std::vector<Part>& models, cons
   if (models.size() != config.parts.size())
     throw Error("refill", "got " + std::to_string(models.size()) + " part models for " +
                               std::to_string(config.parts.size()) + " part specs");
-  const DropGrid grid = drop_grid(bin_region(config.bin, config.compartment), models);
   PhysicsWorld world(config.bin, config.physics, models);
   std::vector<LivePart> live;
   int next_drop = 0;
@@ -300,19 +337,7 @@ Pile refill_pile(const PileConfig& config, const std::vector<Part>& models, cons
     live.push_back({world.add_part(parts[i].model, parts[i].pose.cast<double>()), parts[i].drop_index});
     next_drop = std::max(next_drop, parts[i].drop_index + 1);
   }
-  Pile pile;
-  for (int wave = 0; wave < config.physics.max_drop_waves; ++wave) {
-    const int to_drop = config.count - static_cast<int>(live.size());
-    if (to_drop <= 0) break;
-    drop_wave(config, grid, wave, to_drop, world, live, next_drop, key);
-    pile.dropped += to_drop;
-    const auto settled = world.settle();
-    pile.steps += settled.steps;
-    pile.settled = settled.settled;
-    pile.fell_out += remove_fallen(config.bin, config.compartment, models, world, live);
-  }
-  pile.parts = placed_parts(world, live);
-  return pile;
+  return fill_bin(config, models, world, live, next_drop, key);
 }
 
 sensor::Scene make_scene(const BinConfig& bin, const std::vector<Part>& models, const Pile& pile) {

@@ -63,6 +63,9 @@ struct WriteSummary {
   int unsettled = 0;      // scenes whose last drop wave hit the step limit before coming to rest
   long long steps = 0;    // physics steps in all scenes
   double median_visib_fract = 0;  // over every part of every scene (BOP visib_fract)
+  // Medians over the scenes of their pile statistics (pile.h PileStats; scene_pile.json "stats").
+  double median_layers_at_centre = 0;
+  double median_resting_on_parts = 0;
 };
 
 // Generates scenes 0 .. scene_count-1 (or options.shard's block of them) and writes them to

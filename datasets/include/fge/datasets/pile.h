@@ -20,8 +20,11 @@ namespace fge::datasets {
 
 struct PileConfig {
   BinConfig bin;
-  std::vector<PartSpec> parts = {PartSpec{.kind = "nut"}};  // the part mix (by weight)
-  int count = 20;                 // parts wanted in the bin (in the compartment)
+  // The default is a real pile (issue 8): five kinds, the paper's Fig. 9 spring among them, several
+  // layers deep in the default bin.
+  std::vector<PartSpec> parts = {PartSpec{.kind = "nut"}, PartSpec{.kind = "washer"}, PartSpec{.kind = "bolt"},
+                                 PartSpec{.kind = "l_bracket"}, PartSpec{.kind = "spring"}};  // the mix (by weight)
+  int count = 40;                 // parts wanted in the bin (in the compartment)
   int compartment = 0;            // which compartment of the bin to fill (bin_region); 0 = the whole
                                   // inside when the bin has no dividers
   double drop_height_mm = 20.0;   // lowest drop position above the bin's rim
@@ -62,6 +65,12 @@ struct Pile {
 
 // Piles `config.count` parts of `models` (chosen by config.parts[i].weight, model i built from
 // config.parts[i]) into the bin. `scene_key` is derive_key(dataset seed, scene index).
+// Drop schedule: batches of about one layer of the region (its area over the mix's mean footprint)
+// are dropped from just above the rim or the pile, each part from a random pose, as low as its
+// bounding sphere clears those dropped before it; a batch falls (drop height plus two of the
+// largest parts, plus 50 ms) before the next is dropped, then the pile settles; parts that ended
+// outside the region are replaced in up to max_drop_waves waves. Throws fge::Error when the region
+// is narrower than a part or when the count's bounding boxes would overfill it below the rim.
 Pile pile_parts(const PileConfig& config, const std::vector<Part>& models, std::uint64_t scene_key);
 
 // A pile after parts were taken out (a bin-clearing trial's pick): the parts of `parts` whose
