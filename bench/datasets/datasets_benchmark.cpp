@@ -4,9 +4,7 @@
 //   BM_Pile/N         physics only: dropping and settling the pile (pile_parts);
 //   BM_Render/N       the structured-light render of a pile made once (sensor::render, 640 x 480);
 //   BM_WriteScene/N   one whole scene written by write_dataset (pile + render + ground truth +
-//                     files), so writing is what it takes beyond the other two;
-//   BM_PileBaseline/N the physics with the settings before the speed work, the baseline the
-//                     defaults are compared with in the same run (the ratio goes in the notes).
+//                     files), so writing is what it takes beyond the other two.
 // Each iteration is a new scene (index or seed), so the rates average over different piles.
 
 #include <filesystem>
@@ -60,14 +58,6 @@ void run_piles(benchmark::State& state, const DatasetConfig& config) {
 
 void BM_Pile(benchmark::State& state) { run_piles(state, config_of(static_cast<int>(state.range(0)))); }
 BENCHMARK(BM_Pile)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
-
-void BM_PileBaseline(benchmark::State& state) {
-  DatasetConfig config = config_of(static_cast<int>(state.range(0)));
-  config.pile.physics.time_step_s = 1.0 / 480.0;
-  config.pile.physics.max_steps = 2000;
-  run_piles(state, config);
-}
-BENCHMARK(BM_PileBaseline)->Arg(30)->Arg(100)->Unit(benchmark::kMillisecond);
 
 void BM_Render(benchmark::State& state) {
   const DatasetConfig config = config_of(static_cast<int>(state.range(0)));

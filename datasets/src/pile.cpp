@@ -102,7 +102,8 @@ void drop_batch(const PileConfig& config, const DropPlan& plan, int to_drop, Phy
         const double need = r + s.radius + kGapMm, dxy2 = (c.head<2>() - s.centre.head<2>()).squaredNorm();
         if (dxy2 >= need * need) continue;
         const double lift = std::sqrt(need * need - dxy2);
-        if (std::abs(c.z() - s.centre.z()) >= lift) continue;
+        // (The tolerance: after a lift the difference may round to just below `lift`.)
+        if (std::abs(c.z() - s.centre.z()) >= lift - 1e-6) continue;
         c.z() = s.centre.z() + lift;
         moved = true;
       }
