@@ -20,6 +20,7 @@
 
 #include "fge/core/depth_codec.h"
 #include "fge/core/error.h"
+#include "fge/core/files.h"
 #include "fge/core/json.h"
 #include "fge/core/parallel.h"
 #include "fge/core/stats.h"
@@ -49,14 +50,10 @@ std::string six_digits(int i) {
 
 std::string scene_folder(const std::string& split, int scene) { return split + "/" + six_digits(scene); }
 
-// Writes `bytes` to `path`, creating its folder.
+// Writes `bytes` to `path` (core/files.h), creating its folder.
 void write_file(const fs::path& path, const std::string& bytes) {
-  fs::create_directories(path.parent_path());
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(path.string(), "cannot create file");
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw Error(path.string(), "write failed (disk full?)");
+  fge::create_directories(path.parent_path().string());
+  fge::write_file(path.string(), bytes);
 }
 
 std::string json_text(const nlohmann::json& j) { return j.dump(2) + "\n"; }
@@ -246,7 +243,7 @@ cv::Mat read_png16(const fs::path& path, const CameraIntrinsics& cam) {
   cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
   if (image.empty()) throw Error(path.string(), "unreadable or truncated PNG");
   if (image.type() != CV_16UC1) throw Error(path.string(), "expected a 16-bit single-channel PNG");
-  if (image.cols != cam.width || image.rows != cam.height)
+  if (cam.width > 0 && (image.cols != cam.width || image.rows != cam.height))
     throw Error(path.string(), "size " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                                    " differs from the camera's " + std::to_string(cam.width) + "x" +
                                    std::to_string(cam.height));
@@ -711,6 +708,7 @@ Dataset Dataset::open(const std::string& directory, bool verify_hashes) {
 }
 
 DatasetConfig Dataset::config() const {
+  if (!fge_) throw Error(directory_, "was not made by fge gen (no manifest.json): no generation configuration");
   const std::string file = directory_ + "/manifest.json";
   return dataset_config_from_json(member(manifest_, "config", file), file, "config");
 }
@@ -719,46 +717,138 @@ DatasetScene Dataset::load_scene(int scene_index) const {
   if (scene_index < 0 || scene_index >= scene_count_)
     throw Error(directory_, "no scene " + std::to_string(scene_index) + " (the dataset has " +
                                 std::to_string(scene_count_) + ")");
-  const fs::path folder = fs::path(directory_) / scene_folder(split_, scene_index);
+  const auto [scene_id, im_id] = image_id(scene_index);
+  const fs::path folder = fs::path(directory_) / scene_folder(split_, scene_id);
+  const std::string key = std::to_string(im_id), image = six_digits(im_id);
   DatasetScene scene;
   scene.scene_index = scene_index;
+  scene.bop_scene_id = scene_id;
+  scene.bop_im_id = im_id;
   const std::string camera_file = (folder / "scene_camera.json").string();
-  const auto scene_camera = member(read_json(camera_file), "0", camera_file);
+  const auto scene_camera = member(read_json(camera_file), key.c_str(), camera_file);
   scene.camera = camera_;
-  scene.camera.depth_scale = json::to_number(member(scene_camera, "depth_scale", camera_file), camera_file, "0.depth_scale");
-  if (!(scene.camera.depth_scale > 0)) throw Error(camera_file, "0.depth_scale: must be positive");
-  scene.world_to_camera.linear() = rotation_from_json(member(scene_camera, "cam_R_w2c", camera_file), camera_file, "0.cam_R_w2c");
-  scene.world_to_camera.translation() = vector_from_json(member(scene_camera, "cam_t_w2c", camera_file), camera_file, "0.cam_t_w2c");
+  if (!fge_ || scene_camera.contains("cam_K")) {  // fge's own files carry cam_K too; a foreign one must
+    const std::vector<double> K = json::to_numbers(member(scene_camera, "cam_K", camera_file), camera_file, key + ".cam_K", 9);
+    scene.camera.fx = K[0], scene.camera.cx = K[2], scene.camera.fy = K[4], scene.camera.cy = K[5];
+  }
+  scene.camera.depth_scale = scene_camera.contains("depth_scale") || fge_
+                                 ? json::to_number(member(scene_camera, "depth_scale", camera_file), camera_file, key + ".depth_scale")
+                                 : 1.0;  // BOP's default: depth in mm
+  if (!(scene.camera.depth_scale > 0)) throw Error(camera_file, key + ".depth_scale: must be positive");
+  if (fge_ || scene_camera.contains("cam_R_w2c")) {
+    scene.world_to_camera.linear() = rotation_from_json(member(scene_camera, "cam_R_w2c", camera_file), camera_file, key + ".cam_R_w2c");
+    scene.world_to_camera.translation() = vector_from_json(member(scene_camera, "cam_t_w2c", camera_file), camera_file, key + ".cam_t_w2c");
+  }
 
-  const cv::Mat depth = read_png16(folder / "depth/000000.png", scene.camera);
-  const cv::Mat ids = read_png16(folder / "instance/000000.png", scene.camera);
+  const fs::path depth_path = folder / "depth" / (image + ".png");
+  if (!fge_ && !fs::exists(depth_path) && fs::exists(folder / "depth" / (image + ".tif")))
+    throw Error((folder / "depth" / (image + ".tif")).string(), "float TIFF depth of BOP is not read here; convert it to 16-bit PNG");
+  const cv::Mat depth = read_png16(depth_path, scene.camera);
+  scene.camera.width = depth.cols, scene.camera.height = depth.rows;
+  scene.camera.validate(camera_file);
   scene.depth_mm.reset(scene.camera.width, scene.camera.height);
-  scene.instance_id.reset(scene.camera.width, scene.camera.height);
   for (int y = 0; y < scene.camera.height; ++y)
-    for (int x = 0; x < scene.camera.width; ++x) {
+    for (int x = 0; x < scene.camera.width; ++x)
       scene.depth_mm(x, y) = static_cast<float>(decode_depth16(depth.at<std::uint16_t>(y, x), scene.camera.depth_scale));
-      scene.instance_id(x, y) = ids.at<std::uint16_t>(y, x);
-    }
+  const fs::path instance_path = folder / "instance" / (image + ".png");
+  if (fge_ || fs::exists(instance_path)) {  // fge's instance map (not part of BOP)
+    const cv::Mat ids = read_png16(instance_path, scene.camera);
+    scene.instance_id.reset(scene.camera.width, scene.camera.height);
+    for (int y = 0; y < scene.camera.height; ++y)
+      for (int x = 0; x < scene.camera.width; ++x) scene.instance_id(x, y) = ids.at<std::uint16_t>(y, x);
+  }
 
   const std::string gt_file = (folder / "scene_gt.json").string(), info_file = (folder / "scene_gt_info.json").string();
-  const auto gt = member(read_json(gt_file), "0", gt_file);
-  const auto info = member(read_json(info_file), "0", info_file);
-  if (!gt.is_array() || !info.is_array() || gt.size() != info.size())
-    throw Error(gt_file, "scene_gt.json and scene_gt_info.json disagree on the number of parts");
+  if (!fge_ && !fs::exists(gt_file)) return scene;  // a test split without ground truth
+  const auto gt = member(read_json(gt_file), key.c_str(), gt_file);
+  const bool have_info = fge_ || fs::exists(info_file);
+  const nlohmann::json info = have_info ? member(read_json(info_file), key.c_str(), info_file) : nlohmann::json::array();
+  if (!gt.is_array() || !info.is_array() || (have_info && gt.size() != info.size()))
+    throw Error(gt_file, "scene_gt.json and scene_gt_info.json disagree on the number of parts of image " + key);
   for (std::size_t i = 0; i < gt.size(); ++i) {
     GroundTruthPart part;
-    const std::string at = "0[" + std::to_string(i) + "]";
+    const std::string at = key + "[" + std::to_string(i) + "]";
     part.obj_id = json::to_int(member(gt[i], "obj_id", gt_file), gt_file, at + ".obj_id");
     part.model_to_camera.linear() = rotation_from_json(member(gt[i], "cam_R_m2c", gt_file), gt_file, at + ".cam_R_m2c");
     part.model_to_camera.translation() = vector_from_json(member(gt[i], "cam_t_m2c", gt_file), gt_file, at + ".cam_t_m2c");
-    part.instance_id = json::to_int(member(info[i], "instance_id", info_file), info_file, at + ".instance_id");
-    part.info = gt_info_from_json(info[i], info_file, at);
+    part.instance_id = fge_ ? json::to_int(member(info[i], "instance_id", info_file), info_file, at + ".instance_id")
+                            : static_cast<int>(i) + 1;
+    if (have_info) part.info = gt_info_from_json(info[i], info_file, at);
     if (part.obj_id < 1) throw Error(json::describe(gt_file, at + ".obj_id"), "must be at least 1");
     if (part.instance_id < 1 || part.instance_id >= kBinInstanceId)
       throw Error(json::describe(info_file, at + ".instance_id"), "must be between 1 and " + std::to_string(kBinInstanceId - 1));
     scene.parts.push_back(part);
   }
   return scene;
+}
+
+Dataset Dataset::open_bop(const std::string& directory, const std::string& split) {
+  const fs::path root(directory);
+  if (!fs::is_directory(root)) throw Error(directory, "not a directory");
+  if (fs::exists(root / kProgress) || root.filename().string().ends_with(".partial"))
+    throw Error(directory, "is an unfinished fge run, not a dataset (resume it with fge gen --resume)");
+  Dataset d;
+  d.directory_ = directory;
+  d.fge_ = false;
+  auto is_scene = [](const fs::directory_entry& e) {
+    const std::string name = e.path().filename().string();
+    return e.is_directory() && name.size() == 6 && name.find_first_not_of("0123456789") == std::string::npos &&
+           fs::exists(e.path() / "scene_camera.json");
+  };
+  return with_filesystem_errors([&] {
+    if (split.empty()) {
+      std::vector<std::string> splits;
+      for (const auto& e : fs::directory_iterator(root))
+        if (e.is_directory())
+          for (const auto& s : fs::directory_iterator(e.path()))
+            if (is_scene(s)) {
+              splits.push_back(e.path().filename().string());
+              break;
+            }
+      std::sort(splits.begin(), splits.end());
+      if (splits.empty()) throw Error(directory, "no BOP split folder (SPLIT/NNNNNN/scene_camera.json) in it");
+      if (splits.size() > 1) {
+        std::string names;
+        for (const auto& s : splits) names += (names.empty() ? "" : ", ") + s;
+        throw Error(directory, "has several splits (" + names + "): name one");
+      }
+      d.split_ = splits.front();
+    } else {
+      d.split_ = split;
+      check_split(split, "split");
+      if (!fs::is_directory(root / split)) throw Error((root / split).string(), "no such split folder");
+    }
+    std::vector<int> scene_ids;
+    for (const auto& e : fs::directory_iterator(root / d.split_))
+      if (is_scene(e)) scene_ids.push_back(std::stoi(e.path().filename().string()));
+    std::sort(scene_ids.begin(), scene_ids.end());
+    for (const int id : scene_ids) {
+      const fs::path file = root / scene_folder(d.split_, id) / "scene_camera.json";
+      const nlohmann::json cameras = read_json(file);
+      if (!cameras.is_object()) throw Error(file.string(), "must be an object of image id -> camera");
+      std::vector<int> ims;
+      for (const auto& [key, value] : cameras.items()) {
+        int im = -1;
+        const auto r = std::from_chars(key.data(), key.data() + key.size(), im);
+        if (r.ec != std::errc() || r.ptr != key.data() + key.size() || im < 0)
+          throw Error(file.string(), "image id \"" + key + "\" is not a whole number");
+        ims.push_back(im);
+      }
+      std::sort(ims.begin(), ims.end());
+      for (const int im : ims) d.images_.emplace_back(id, im);
+    }
+    if (d.images_.empty()) throw Error((root / d.split_).string(), "holds no images");
+    d.scene_count_ = static_cast<int>(d.images_.size());
+    const fs::path camera_path = root / "camera.json";
+    if (fs::exists(camera_path)) {
+      const nlohmann::json j = read_json(camera_path);
+      // BOP's camera.json: fx, fy, cx, cy, width, height, depth_scale (the per-image values win).
+      d.camera_ = camera_from_json(j, camera_path.string());
+    } else {
+      d.camera_ = CameraIntrinsics{.fx = 1, .fy = 1, .cx = 0, .cy = 0, .width = 0, .height = 0, .depth_scale = 1};
+    }
+    return d;
+  });
 }
 
 int verify_dataset(const std::string& directory) {

@@ -81,6 +81,8 @@ Part ring_part(const std::string& name, const Polygon& outer, const Polygon& inn
   return part;
 }
 
+namespace {
+
 void add_swept_wire(MeshBuilder& b, const std::vector<Eigen::Vector3d>& path, double radius, int sides) {
   const std::size_t n = path.size();
   // Tangents: the mean of the adjacent segment directions (the segment's own at the ends).
@@ -114,6 +116,19 @@ std::vector<CapsulePiece> capsule_chain(const std::vector<Eigen::Vector3d>& path
   for (std::size_t i = 0; i + 1 < path.size(); ++i)
     capsules.push_back({path[i].cast<float>(), path[i + 1].cast<float>(), static_cast<float>(radius)});
   return capsules;
+}
+
+}  // namespace
+
+Part wire_part(const std::string& name, const std::vector<Eigen::Vector3d>& mesh_path,
+               const std::vector<Eigen::Vector3d>& collision_path, double radius) {
+  constexpr int kWireSides = 8;
+  MeshBuilder b;
+  add_swept_wire(b, mesh_path, radius, kWireSides);
+  Part part;
+  part.mesh = b.take(name);
+  part.capsules = capsule_chain(collision_path, radius);
+  return part;
 }
 
 }  // namespace fge::datasets::detail

@@ -86,11 +86,13 @@ void add_prism(MeshBuilder& b, const Polygon& polygon, float z0, float z1);
 // A ring prism (nut, washer, tube) and its convex pieces: groups of consecutive segments.
 Part ring_part(const std::string& name, const Polygon& outer, const Polygon& inner, float z0, float z1);
 
-// A round wire of `radius` swept along `path` (mm; consecutive points distinct, the path never
-// closer to itself than 2 radius apart, bends gentler than about 60 degrees per sample), with
-// `sides`-gon rings on rotation-minimising frames and flat end caps: one closed outward surface.
-void add_swept_wire(MeshBuilder& b, const std::vector<Eigen::Vector3d>& path, double radius, int sides);
-// Capsules of `radius` between consecutive points of `path`: the wire's collision shape.
-std::vector<CapsulePiece> capsule_chain(const std::vector<Eigen::Vector3d>& path, double radius);
+// A part bent from round wire of `radius` (spring, hook): the mesh is the wire swept along
+// `mesh_path` (mm; consecutive points distinct, the path never closer to itself than 2 radius
+// apart, bends gentler than about 60 degrees per sample) with 8-gon rings on rotation-minimising
+// frames and flat end caps, one closed outward surface; the collision shape is a chain of capsules
+// of `radius` between consecutive points of `collision_path` (a coarser sampling of the same line),
+// so other wires can slip between its turns and entangle.
+Part wire_part(const std::string& name, const std::vector<Eigen::Vector3d>& mesh_path,
+               const std::vector<Eigen::Vector3d>& collision_path, double radius);
 
 }  // namespace fge::datasets::detail

@@ -1,5 +1,5 @@
 fge_add_test_suite(fge_datasets_tests
-  SOURCES parts_test.cpp physics_test.cpp pile_test.cpp dataset_test.cpp bop_test.cpp scaleout_test.cpp
+  SOURCES parts_test.cpp physics_test.cpp pile_test.cpp dataset_test.cpp bop_test.cpp bop_reader_test.cpp scaleout_test.cpp
   LIBS fge_datasets fge_opencv nlohmann_json::nlohmann_json)
 
 # datasets/slurm/ on a real single-node Slurm cluster the test starts and stops (skipped, exit 77,

@@ -12,24 +12,13 @@
 #include "fge/core/error.h"
 #include "fge/core/json.h"
 #include "fge/datasets/dataset.h"
+#include "tiny_config.h"
 
 namespace fge::datasets {
 namespace {
 namespace fs = std::filesystem;
 
-DatasetConfig tiny_config(std::uint64_t seed = 21) {
-  DatasetConfig config;
-  config.seed = seed;
-  config.pile.bin.inner_length_mm = 80;
-  config.pile.bin.inner_width_mm = 60;
-  config.pile.bin.wall_height_mm = 30;
-  config.pile.parts = {PartSpec{.kind = "nut"}, PartSpec{.kind = "washer"}};
-  config.pile.count = 3;
-  config.pile.drop_height_mm = 5;
-  config.pile.physics.max_steps = 400;
-  config.sensor.camera = {.fx = 100, .fy = 100, .cx = 39.5, .cy = 29.5, .width = 80, .height = 60, .depth_scale = 0.1};
-  return config;
-}
+DatasetConfig tiny_config(std::uint64_t seed = 21) { return test_support::tiny_config(seed); }
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("fge_scaleout_test_" + std::to_string(::getpid()) + "_" +
@@ -149,8 +138,8 @@ TEST(Shards, BadShardSetsAreRefusedByName) {
   EXPECT_NE(e.find(other_seed[1]), std::string::npos) << e;
   EXPECT_NE(e.find("seed 99"), std::string::npos) << e;
   DatasetConfig more_parts = kConfig;
-  more_parts.pile.count = 4;
-  const std::vector<std::string> other_config = write_shards(more_parts, 2, "count4_");
+  more_parts.pile.count = kConfig.pile.count + 1;
+  const std::vector<std::string> other_config = write_shards(more_parts, 2, "more_parts_");
   e = merge_error({other_config[0], shards[1]});
   EXPECT_NE(e.find("config.pile.count"), std::string::npos) << e;
   // Another shard count: 3 shards' shard 2 does not complete 2 shards' shard 0.

@@ -15,7 +15,6 @@ namespace {
 
 constexpr int kMeshSamplesPerBend = 16;
 constexpr int kCapsulesPerBend = 6;
-constexpr int kWireSides = 8;
 
 // Bottom tip -> bottom bend -> shank -> top bend -> top tip, `per_bend` segments per half turn.
 std::vector<Eigen::Vector3d> s_hook(double length, double bend_radius, double tip, int per_bend) {
@@ -37,12 +36,7 @@ std::vector<Eigen::Vector3d> s_hook(double length, double bend_radius, double ti
 Part make_hook(const Dimensions& d) {
   const double r = d.at("wire_diameter") / 2, R = d.at("bend_diameter") / 2;
   const double length = d.at("length"), tip = d.at("tip_length");
-  MeshBuilder b;
-  add_swept_wire(b, s_hook(length, R, tip, kMeshSamplesPerBend), r, kWireSides);
-  Part part;
-  part.mesh = b.take("hook");
-  part.capsules = capsule_chain(s_hook(length, R, tip, kCapsulesPerBend), r);
-  return part;
+  return wire_part("hook", s_hook(length, R, tip, kMeshSamplesPerBend), s_hook(length, R, tip, kCapsulesPerBend), r);
 }
 
 }  // namespace

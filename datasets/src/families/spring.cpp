@@ -13,7 +13,6 @@ namespace {
 
 constexpr int kMeshSamplesPerTurn = 24;
 constexpr int kCapsulesPerTurn = 8;
-constexpr int kWireSides = 8;
 
 // The helix's centre line, `per_turn` samples a turn, centred on the origin along z.
 std::vector<Eigen::Vector3d> helix(double coil_radius, double pitch, double turns, int per_turn) {
@@ -30,12 +29,7 @@ std::vector<Eigen::Vector3d> helix(double coil_radius, double pitch, double turn
 Part make_spring(const Dimensions& d) {
   const double r = d.at("wire_diameter") / 2, R = d.at("coil_diameter") / 2;
   const double pitch = d.at("pitch"), turns = d.at("turns");
-  MeshBuilder b;
-  add_swept_wire(b, helix(R, pitch, turns, kMeshSamplesPerTurn), r, kWireSides);
-  Part part;
-  part.mesh = b.take("spring");
-  part.capsules = capsule_chain(helix(R, pitch, turns, kCapsulesPerTurn), r);
-  return part;
+  return wire_part("spring", helix(R, pitch, turns, kMeshSamplesPerTurn), helix(R, pitch, turns, kCapsulesPerTurn), r);
 }
 
 }  // namespace

@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -96,7 +97,9 @@ struct GroundTruthPart {
 };
 
 struct DatasetScene {
-  int scene_index = 0;
+  int scene_index = 0;   // position in the dataset (fge: the scene; BOP: the k-th image)
+  int bop_scene_id = 0;  // its BOP scene folder and image id (fge: scene_index and 0)
+  int bop_im_id = 0;
   CameraIntrinsics camera;
   Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();  // mm
   Image<float> depth_mm;               // 0 = invalid
@@ -111,14 +114,24 @@ class Dataset {
   // unless verify_hashes is false). Throws fge::Error naming the first missing, truncated or
   // altered file.
   static Dataset open(const std::string& directory, bool verify_hashes = true);
+  // A BOP dataset made elsewhere (bop_toolkit layout, no manifest): every image of every scene
+  // folder of `split` (empty: the one split folder with scenes in it), in scene then image order.
+  // Per image: cam_K and depth_scale from scene_camera.json (depth_scale 1 when absent), the size
+  // from the 16-bit depth PNG, scene_gt.json and scene_gt_info.json when present (instance ids
+  // are gt index + 1). DIR/camera.json is optional. Throws fge::Error naming the bad file, and for
+  // an unfinished fge run.
+  static Dataset open_bop(const std::string& directory, const std::string& split = "");
 
   const std::string& directory() const { return directory_; }
-  int scene_count() const { return scene_count_; }
+  int scene_count() const { return scene_count_; }  // scenes (fge) or images (BOP)
   const std::string& split() const { return split_; }
   const CameraIntrinsics& camera() const { return camera_; }
   const nlohmann::json& manifest() const { return manifest_; }
-  // The configuration that generated the dataset (from the manifest).
+  // The configuration that generated the dataset (from the manifest); throws for a foreign BOP one.
   DatasetConfig config() const;
+  bool made_by_fge() const { return fge_; }
+  // (BOP scene id, image id) of scene index k (fge: (k, 0)); k must be in [0, scene_count()).
+  std::pair<int, int> image_id(int k) const { return fge_ ? std::pair<int, int>(k, 0) : images_.at(k); }
 
   // Throws fge::Error naming the file for a missing, unreadable or inconsistent file.
   DatasetScene load_scene(int scene_index) const;
@@ -129,6 +142,8 @@ class Dataset {
   int scene_count_ = 0;
   std::string split_;
   CameraIntrinsics camera_;
+  bool fge_ = true;
+  std::vector<std::pair<int, int>> images_;  // open_bop: (BOP scene id, image id) of scene k
 };
 
 // Throws fge::Error naming the first bad file; returns the number of files checked.
