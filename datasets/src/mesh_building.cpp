@@ -65,8 +65,11 @@ Part ring_part(const std::string& name, const Polygon& outer, const Polygon& inn
   Part part;
   part.mesh = b.take(name);
   const int n = static_cast<int>(outer.size());
-  // At most 16 pieces: enough to keep the hole open for other parts, few enough to stay fast.
-  const int per_piece = std::max(1, (n + 15) / 16);
+  // At most 8 pieces: each a 45-degree sector, whose hull fills the hole's edge by 1 - cos 22.5 deg
+  // = 8 % of the hole's radius (0.2 mm for the default nut), so the hole stays open for other
+  // parts; a ring-ring contact tests 64 piece pairs instead of 256 with 16 pieces (the narrow phase
+  // between compounds was 61 % of the pile's CPU time).
+  const int per_piece = std::max(1, (n + 7) / 8);
   for (int start = 0; start < n; start += per_piece) {
     std::vector<Eigen::Vector3f> piece;
     for (int k = start; k <= std::min(start + per_piece, n); ++k) {
