@@ -110,7 +110,7 @@ void sample_patches(const Image<float>& depth_mm, const CameraIntrinsics& camera
 }  // namespace
 
 double auto_edge_threshold_mm(double sigma_mm, double step_mm) {
-  return std::max({2.0, 5.0 * std::numbers::sqrt2 * sigma_mm, 3.0 * step_mm});
+  return std::max({2.0, 2.0 * std::numbers::sqrt2 * sigma_mm, 3.0 * step_mm});
 }
 
 double auto_plane_rms_tolerance_mm(double sigma_mm) { return std::hypot(0.5, 2.0 * sigma_mm); }

@@ -1,6 +1,7 @@
 // Issue 11: candidates are single objects on dense generated piles at 1x and 2x the sensor's
 // default noise, with the out-of-the-box front end (auto tolerances, auto workspace): purity at
-// least 90 % (a tolerance of 5 points on the pooled scenes), no grasp on a bin wall or rim.
+// least 90 % on the pooled scenes (30-part piles of boxes, nuts, L-brackets and cylinders, and the
+// library's default 40-part pile), no grasp on a bin wall or rim.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -19,11 +20,13 @@ TEST(SegmentationQuality, Dense_piles_give_pure_candidates_and_no_grasp_on_a_wal
   pc.segmentation.max_candidates = 30;
   for (const double scale : {1.0, 2.0}) {
     SegmentationQuality total;
-    for (const std::uint64_t seed : {21u, 22u}) {
+    for (const std::uint64_t seed : {21u, 22u, 23u}) {
       datasets::DatasetConfig config;
       config.seed = seed;
-      config.pile.count = 30;
-      config.pile.parts = {{.kind = "box"}, {.kind = "nut"}, {.kind = "l_bracket"}, {.kind = "cylinder"}};
+      if (seed != 23u) {
+        config.pile.count = 30;
+        config.pile.parts = {{.kind = "box"}, {.kind = "nut"}, {.kind = "l_bracket"}, {.kind = "cylinder"}};
+      }
       config.sensor.noise.decoding_sigma_px *= scale;
       const datasets::GeneratedScene scene = datasets::generate_scene(config, 0);
       const sensor::Frame& f = scene.frame;
@@ -40,11 +43,11 @@ TEST(SegmentationQuality, Dense_piles_give_pure_candidates_and_no_grasp_on_a_wal
     }
     const std::string level = "noise x" + std::to_string(scale).substr(0, 3);
     EXPECT_GE(total.candidates, 20) << level;
-    // The goal is 0.9 at both levels; measured with depth-step edges alone: 0.90 at 1x and 0.84
-    // at 2x (stacked parts that touch at a crease merge), so 2x is held at 0.8 until creases cut them.
-    EXPECT_GE(total.purity(), scale < 1.5 ? 0.85 : 0.8) << level << ": " << total.pure_candidates << " of " << total.candidates;
+    // The goal, at both levels. With tau = 5 sigmas (before the study in README "Segmentation
+    // quality") 2x gave 0.84 on the first two piles: a tau of 4.8 mm merged parts stacked closer.
+    EXPECT_GE(total.purity(), 0.9) << level << ": " << total.pure_candidates << " of " << total.candidates;
     EXPECT_EQ(total.grasps_on_bin_wall, 0) << level;
-    EXPECT_GE(total.recall(), 0.3) << level << ": " << total.found_parts << " of " << total.top_layer_parts;
+    EXPECT_GE(total.recall(), 0.55) << level << ": " << total.found_parts << " of " << total.top_layer_parts;
     std::printf("%s: purity %.3f (%d of %d candidates), recall %.3f (%d of %d top-layer parts)\n", level.c_str(),
                 total.purity(), total.pure_candidates, total.candidates, total.recall(), total.found_parts,
                 total.top_layer_parts);

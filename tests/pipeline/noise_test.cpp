@@ -88,7 +88,8 @@ TEST(NoiseDefaults, Reduce_to_the_fixed_defaults_without_noise_and_grow_with_it)
   EXPECT_DOUBLE_EQ(auto_edge_threshold_mm(0, 0), 2.0);
   EXPECT_DOUBLE_EQ(auto_plane_rms_tolerance_mm(0), 0.5);
   EXPECT_DOUBLE_EQ(auto_vacuum_flatness_mm(0), 0.5);
-  EXPECT_NEAR(auto_edge_threshold_mm(1.0, 0.1), 5 * std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(auto_edge_threshold_mm(1.0, 0.1), 2 * std::sqrt(2.0), 1e-12);
+  EXPECT_DOUBLE_EQ(auto_edge_threshold_mm(0.5, 0.1), 2.0);  // 2 sqrt(2) 0.5 mm is below the 2 mm floor
   EXPECT_DOUBLE_EQ(auto_edge_threshold_mm(0.1, 1.0), 3.0);  // coarse steps: 3 steps
   EXPECT_NEAR(auto_plane_rms_tolerance_mm(1.0), std::hypot(0.5, 2.0), 1e-12);
   EXPECT_GT(auto_vacuum_flatness_mm(2.0), 4.0);

@@ -94,9 +94,13 @@ void estimate_noise(const Image<float>& depth_mm, const CameraIntrinsics& camera
 // A front-end tolerance is either fixed by the user or `auto` (std::nullopt): derived from the
 // frame's noise sigma (at the working distance, or at a candidate's depth) and quantisation step.
 // The rules, each reducing to the old fixed default on a noise-free frame:
-//  - tau (edge threshold) = max(2 mm, 5 sqrt(2) sigma, 3 step): a jump between two neighbours
-//    that noise alone (their difference scatters by sqrt(2) sigma) makes once in ~2 million pairs;
-//    never below the 2 mm that keeps slopes up to ~75 degrees whole at a 0.55 mm pitch.
+//  - tau (edge threshold) = max(2 mm, 2 sqrt(2) sigma, 3 step): a jump between two neighbours
+//    that noise alone (their difference scatters by sqrt(2) sigma) makes in ~5 % of the pairs.
+//    Those scattered edge pixels leave a face one connected region (it would take ~40 % of its
+//    pixels to cut it apart), while every mm added to tau merges parts stacked that much closer:
+//    measured on generated piles (README "Segmentation quality"), 2 sigmas keep purity >= 0.93 and
+//    the best recall from 0.5x to 4x the sensor's noise, where 5 sigmas fell to 0.7 purity and 0.3
+//    recall at 4x. Never below the 2 mm that keeps slopes up to ~75 degrees whole at a 0.55 mm pitch.
 //  - plane RMS tolerance (plane -> quadric) = hypot(0.5 mm, 2 sigma): a flat face's plane RMS is
 //    sigma; 0.5 mm of genuine curvature on top of twice that switches to a quadric.
 //  - vacuum flatness limit = hypot(0.5 mm, 2 sigma(candidate depth)): the same allowance for a pad.
