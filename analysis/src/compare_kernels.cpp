@@ -291,8 +291,6 @@ void check_raw_outputs(const PipelineResult& ref, const pipeline::PipelineConfig
   const pipeline::GripperModel& gripper = ref.gripper;
   const Size size = ref.height_map.height.size();
   const bool collision = pipeline::counts_collision(gripper);
-  // The thresholds the pipeline decides with (contact_min_share included).
-  const std::vector<std::int32_t> contact_thresholds = pipeline::contact_thresholds(config.graspability, gripper);
   kernels::KernelOptions kernel_options;
   kernel_options.threads = config.graspability.kernel_threads;
 
@@ -324,7 +322,8 @@ void check_raw_outputs(const PipelineResult& ref, const pipeline::PipelineConfig
     pipeline::threshold_contact(ref.height_map, w.surface_height_mm, w.window, contact_image);
     ref_contact.counts.resize(gripper.orientations());
     naive_contact->count(contact_image.view(), w.roi, 0, ref_contact.counts);
-    decide_from_counts(ref_contact, contact_thresholds);
+    // The thresholds the pipeline decides with (contact_min_share included, per candidate).
+    decide_from_counts(ref_contact, w.contact_threshold);
     if (collision) {
       pipeline::threshold_collision(ref.height_map, w.surface_height_mm - w.depth_below_surface_mm,
                                     config.graspability.invalid_is_collision, w.window, collision_image);
@@ -335,7 +334,7 @@ void check_raw_outputs(const PipelineResult& ref, const pipeline::PipelineConfig
     for (RawCheck& rc : checks) {
       if (rc.stopped) continue;
       try {
-        check_region(rc, *rc.contact, ref_contact, contact_image, w.roi, 0, contact_thresholds, "contact", c.id,
+        check_region(rc, *rc.contact, ref_contact, contact_image, w.roi, 0, w.contact_threshold, "contact", c.id,
                      gripper.contact.data());
         if (collision && !rc.stopped)
           check_region(rc, *rc.collision, ref_collision, collision_image, w.roi, collision_border, ones, "collision",

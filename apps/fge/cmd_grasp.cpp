@@ -282,7 +282,7 @@ void add_grasp_command(CLI::App& app) {
   });
   config_flag(cmd, f, "--contact-share", [](C& c) -> auto& { return c.graspability.contact_min_share; },
               "Multi-finger contact needs this share of the contact region filled, besides the gripper's\n"
-              "contact_min_count (0 = the count alone)");
+              "contact_min_count (0 = the count alone; a vacuum pad ignores it)");
   config_flag(cmd, f, "--tie-tolerance", [](C& c) -> auto& { return c.graspability.tie_tolerance; },
               "Scores within this of the best are ties, resolved by distance to the segment's centroid");
   config_flag(cmd, f, "--threads", [](C& c) -> auto& { return c.graspability.threads; },

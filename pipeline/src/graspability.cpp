@@ -308,14 +308,14 @@ double gaussian_sigma_px(const GraspabilityConfig& c, const GripperModel& grippe
   return sigma;
 }
 
-std::vector<std::int32_t> contact_thresholds(const GraspabilityConfig& c, const GripperModel& gripper) {
+std::vector<std::int32_t> contact_thresholds(const GraspabilityConfig& c, const GripperModel& gripper,
+                                             int candidate_area_px) {
   std::vector<std::int32_t> t = gripper.contact_threshold;
-  if (c.contact_min_share <= 0) return t;
-  if (gripper.description.target != TargetFunction::multi_finger)
-    throw Error("--contact-share", "applies to multi-finger grippers; a vacuum pad's share is its contact_ratio");
+  if (c.contact_min_share <= 0 || gripper.description.target != TargetFunction::multi_finger) return t;
   for (std::size_t i = 0; i < t.size(); ++i) {
+    const std::int32_t region = std::min(gripper.contact_area.at(i), std::max(candidate_area_px, 0));
     // The tolerance keeps 0.1 * 90 at 9, not 10.
-    const auto share = static_cast<std::int32_t>(std::ceil(c.contact_min_share * gripper.contact_area.at(i) - 1e-9));
+    const auto share = static_cast<std::int32_t>(std::ceil(c.contact_min_share * region - 1e-9));
     t[i] = std::max(t[i], share);
   }
   return t;
@@ -337,6 +337,7 @@ CandidateSearch candidate_search(const Candidate& c, const GripperModel& gripper
   if (config.floor_clearance_mm >= 0) d = std::clamp(c.surface_height_mm - config.floor_clearance_mm, 0.0, d);
   s.depth_below_surface_mm = d;
   s.counts_collision = pipeline::counts_collision(gripper);
+  s.contact_threshold = contact_thresholds(config, gripper, c.area_px);
   return s;
 }
 
@@ -404,7 +405,6 @@ GraspabilityEvaluator::GraspabilityEvaluator(const GripperModel& gripper, Size i
   if (gripper.orientations() < 1) throw Error("gripper", "model has no orientation");
   sigma_px_ = gaussian_sigma_px(config, gripper);
   smoother_ = stages::GaussianSmoother(sigma_px_);
-  contact_thresholds_ = pipeline::contact_thresholds(config, gripper);
   collision_thresholds_.assign(gripper.orientations(), 1);
   const kernels::Kernel& kernel = kernels::find_kernel(config.kernel);
   const bool collision = counts_collision(gripper);
@@ -433,7 +433,7 @@ GraspabilityEvaluator::~GraspabilityEvaluator() = default;
 // Stage 1: eq. 8-11, the window thresholded, then the decisions for all N orientations at once.
 void GraspabilityEvaluator::decide(Worker& w, const HeightMap& map, const CandidateSearch& s) const {
   threshold_contact(map, s.surface_height_mm, s.window, w.contact_image);
-  w.contact_kernel->decide(w.contact_image.view(), s.roi, 0, contact_thresholds_, w.contact);
+  w.contact_kernel->decide(w.contact_image.view(), s.roi, 0, s.contact_threshold, w.contact);
   if (s.counts_collision) {
     threshold_collision(map, s.surface_height_mm - s.depth_below_surface_mm, config_.invalid_is_collision, s.window,
                         w.collision_image);
@@ -495,7 +495,7 @@ void GraspabilityEvaluator::record_maps(Worker& w, const CandidateSearch& s, Can
   auto maps = std::make_shared<CandidateMaps>();
   const int n = gripper_.orientations();
   maps->window = s.window;
-  maps->contact_threshold = contact_thresholds_;
+  maps->contact_threshold = s.contact_threshold;
   copy_window(w.contact_image, s.window, maps->contact_region);
   kernels::PreparedKernel& contact_counter = w.contact_counter ? *w.contact_counter : *w.contact_kernel;
   maps->contact_counts.resize(n);

@@ -251,7 +251,6 @@ TEST(Cli, Dump_maps_writes_the_counts_compare_kernels_checks) {
   const int n = model.orientations();
   const auto naive_contact = fge::kernels::find_kernel("naive").prepare(model.contact, depth.size());
   const auto naive_collision = fge::kernels::find_kernel("naive").prepare(model.collision, depth.size());
-  const std::vector<std::int32_t> thresholds = fge::pipeline::contact_thresholds(config.graspability, model);
   fge::Image<std::uint8_t> contact(depth.width(), depth.height(), 0), collision(depth.width(), depth.height(), 0);
   int checked = 0;
   for (std::size_t k = 0; k < ref.segmentation.candidates.size(); ++k) {
@@ -262,7 +261,7 @@ TEST(Cli, Dump_maps_writes_the_counts_compare_kernels_checks) {
         fge::pipeline::candidate_search(ref.segmentation.candidates[k], model, depth.size(), config.graspability);
     EXPECT_EQ(entry.at("roi"), nlohmann::json({s.roi.x, s.roi.y, s.roi.width, s.roi.height}));
     EXPECT_EQ(entry.at("window"), nlohmann::json({s.window.x, s.window.y, s.window.width, s.window.height}));
-    EXPECT_EQ(entry.at("contact_threshold"), nlohmann::json(thresholds));
+    EXPECT_EQ(entry.at("contact_threshold"), nlohmann::json(s.contact_threshold));
     fge::pipeline::threshold_contact(ref.height_map, s.surface_height_mm, s.window, contact);
     std::vector<fge::Image<std::int32_t>> t(n), c(n);
     naive_contact->count(contact.view(), s.roi, 0, t);

@@ -132,8 +132,9 @@ TEST(TestOnlyGripperType, Gets_masks_outlines_and_a_period_from_its_shapes) {
 TEST(TestOnlyGripperType, Runs_through_the_whole_pipeline) {
   // A 60 x 20 mm bar at 30 degrees: only along its length do both 8 mm pads find a full face
   // 30 mm apart (30 degrees off, a pad would reach 11.5 mm from the axis of a 10 mm half-width),
-  // so the grasp's closing axis (the line through the pads) follows the bar; at its middle the
-  // pads have room to spare, the score is 1 and the tie rule takes the centre.
+  // so the grasp's closing axis (the line through the pads) follows the bar; the graspable set is
+  // symmetric about the bar's middle, so the smoothed score peaks there. (The default sigma, 0.3
+  // of the 46 mm contact width, is wider than the set: the peak is below 1, unlike at 2 px.)
   SyntheticScene s;
   s.camera = default_camera();
   const double phi = std::numbers::pi / 6;
@@ -145,7 +146,7 @@ TEST(TestOnlyGripperType, Runs_through_the_whole_pipeline) {
   ASSERT_EQ(r.grasps.size(), 1u);
   const Grasp& best = r.grasps.front();
   EXPECT_EQ(best.orientation, 1);  // 30 degrees
-  EXPECT_NEAR(best.score, 1.0, 1e-6);
+  EXPECT_GT(best.score, 0.0);
   EXPECT_NEAR(best.x, s.camera.cx, 1.0);
   EXPECT_NEAR(best.y, s.camera.cy, 1.0);
 }

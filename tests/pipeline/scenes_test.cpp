@@ -60,11 +60,13 @@ class OneBox : public ::testing::TestWithParam<int> {};
 
 TEST_P(OneBox, Two_finger_grasps_the_centre_across_the_short_side) {
   // A 40 x 12 x 10 mm box whose long axis points at phi; its short side points at phi + pi/2.
-  // Across the short side the fingers have 6 mm (about 10 px) of slack on each side, more than
-  // the Gaussian's 3 sigma (6 px), so the centre scores the full 1 -- as does any pose where the
-  // gap merely touches the box (t_min = 1); the tie rule then picks the pose nearest the centroid.
   // At the centre only the aligned orientation is free: with 30 mm wide finger pads, 22.5 degrees
-  // off, the box's long edge reaches 12.7 mm > 12 mm along the closing axis inside a pad.
+  // off, the box's long edge reaches 12.7 mm > 12 mm along the closing axis inside a pad. Across
+  // the short side the graspable set is symmetric about the box's axis, so the peak lies on it
+  // (1 px). Along the axis the set is longer than the Gaussian's window (sigma 0.3 x 24 mm): its
+  // scores form a plateau, and the pixel staircase of a box between the axes moves the peak by up
+  // to 4.4 px (2.6 mm) along it -- harmless with 30 mm pads on a 40 mm box. (At the old 2 px the
+  // plateau was exactly 1 and the tie rule took the centroid; the score now is below 1.)
   const int k = GetParam();
   const double phi = std::numbers::pi * k / 8;
   const SyntheticScene s = small_scene({{Kind::box, 3, -2, 40, 12, 10, 0, phi}});
@@ -75,15 +77,18 @@ TEST_P(OneBox, Two_finger_grasps_the_centre_across_the_short_side) {
   ASSERT_FALSE(r.grasps.empty());
   const Grasp& g = r.grasps.front();
   const Eigen::Vector2d centre = pixel_of(s, 3, -2, 10);
-  EXPECT_NEAR(g.x, centre.x(), 1.0);
-  EXPECT_NEAR(g.y, centre.y(), 1.0);
+  const Eigen::Vector2d along_axis(std::cos(phi), -std::sin(phi)), across_axis(std::sin(phi), std::cos(phi));
+  const Eigen::Vector2d off_px = Eigen::Vector2d(g.x, g.y) - centre;
+  EXPECT_LE(std::abs(off_px.dot(across_axis)), 1.0);
+  EXPECT_LE(std::abs(off_px.dot(along_axis)), 5.0);
   EXPECT_NEAR(angle_mod_pi(g.theta), angle_mod_pi(phi + std::numbers::pi / 2), 1e-9) << "orientation " << g.orientation;
-  EXPECT_NEAR(g.score, 1.0, 1e-5);
+  EXPECT_GT(g.score, 0.0);
   // The pose: the box top, lowered by d (never into the floor).
   EXPECT_NEAR(g.depth_mm, 340.0, 0.05);
   EXPECT_NEAR(g.pose.world_mm.z(), 340.0 + 8.0, 0.05);
-  EXPECT_NEAR(g.pose.sensor_mm.x(), 3.0, 0.6);
-  EXPECT_NEAR(g.pose.sensor_mm.y(), -2.0, 0.6);
+  const Eigen::Vector2d off_mm(g.pose.sensor_mm.x() - 3.0, g.pose.sensor_mm.y() + 2.0);
+  EXPECT_LE(std::abs(off_mm.dot(across_axis)), 0.6);
+  EXPECT_LE(std::abs(off_mm.dot(along_axis)), 3.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Angles, OneBox, ::testing::Values(0, 2, 3, 4, 7));
@@ -128,12 +133,14 @@ TEST(Scenes, Vacuum_grasps_the_top_face_of_one_box) {
   const PipelineResult r = run(s, vacuum(), 1);
   ASSERT_EQ(r.grasps.size(), 1u);
   const Grasp& g = r.grasps.front();
+  // The peak of the smoothed full-pad set: within 2 px of the face's centre (the box test's
+  // tolerance). At 0.4 rad the set's pixel staircase is not symmetric, and with sigma 0.3 pad
+  // diameters (2.4 mm, 4 px) the score no longer saturates at 1 to let the tie rule centre it.
   const Eigen::Vector2d centre = pixel_of(s, -4, 3, 12);
-  EXPECT_NEAR(g.x, centre.x(), 1.0);
-  EXPECT_NEAR(g.y, centre.y(), 1.0);
+  EXPECT_LE(std::hypot(g.x - centre.x(), g.y - centre.y()), 2.0);
   EXPECT_NEAR(g.depth_mm, 338.0, 0.05);
   EXPECT_NEAR(g.pose.world_mm.z(), 338.0, 0.05);  // d = 0 for a pad
-  EXPECT_NEAR(g.score, 1.0, 1e-5);
+  EXPECT_GT(g.score, 0.9);
 }
 
 TEST(Scenes, No_two_finger_grasp_in_a_gap_narrower_than_a_finger) {
@@ -225,10 +232,9 @@ TEST(Scenes, Builtin_scene_gives_grasps_for_both_grippers) {
 // two-finger gripper that fits across its short side is grasped at its centre (within 2 px),
 // closing within half an orientation step of the short side, for box angles across the whole
 // half-turn (every 7.5 degrees: on and between the N = 8 steps) and several box and gripper sizes.
-// Disabled until the defaults are chosen by measurement (the trials helper owns them and enables
-// this test in the commit that changes them); the current defaults miss it: see the failures
-// printed when it is run with --gtest_also_run_disabled_tests.
-TEST(Scenes, DISABLED_Default_configuration_grasps_a_box_at_its_centre_across_its_short_side) {
+// The old defaults (sigma 2 px, t_min alone) failed 42 of these 96 cases: the scores saturate and
+// the tie rule took the lowest orientation, or a corner in the gap widened the graspable set.
+TEST(Scenes, Default_configuration_grasps_a_box_at_its_centre_across_its_short_side) {
   struct Case {
     double length, width, height;                    // box, mm
     double opening, finger_width, finger_thickness;  // gripper, mm
@@ -259,7 +265,9 @@ TEST(Scenes, DISABLED_Default_configuration_grasps_a_box_at_its_centre_across_it
                                std::to_string(int(c.height)) + " at " + std::to_string(a * 7.5) + " deg, opening " +
                                std::to_string(int(c.opening));
       if (r.grasps.empty()) {
-        ADD_FAILURE() << what << ": no grasp";
+        ADD_FAILURE() << what << ": no grasp (workspace " << r.workspace_source << ", "
+                      << r.segmentation.candidates.size() << " candidates, the first "
+                      << (r.segmentation.candidates.empty() ? 0 : r.segmentation.candidates[0].area_px) << " px)";
         ++failures;
         continue;
       }
@@ -280,6 +288,29 @@ TEST(Scenes, DISABLED_Default_configuration_grasps_a_box_at_its_centre_across_it
   }
   std::printf("box test: %d of %d cases fail; worst %.1f px from the centre, worst %.1f deg off the short side\n",
               failures, runs, worst_px, worst_deg);
+}
+
+// Issue 7: the default contact share (0.2) is a share of the gap or of the part's visible face,
+// whichever is smaller. A 6 x 6 mm block (about 100 px) is smaller than a fifth of the shipped
+// gripper's 24 x 10 mm gap (about 130 px): taken as a share of the gap alone, no pose of a lone
+// small part could ever reach it (fge eval: nut single picks fell from 67 % to 17 %, the planner
+// closing between two nuts instead). Now the block alone is grasped at its centre.
+TEST(Scenes, Default_contact_share_grasps_a_part_smaller_than_that_share_of_the_gap) {
+  const SyntheticScene s = small_scene({{Kind::box, 2, 1, 6, 6, 5, 0, 0.3}});
+  PipelineConfig config;  // the defaults
+  config.working_distance_mm = s.floor_depth_mm;
+  config.height_map.reference_depth_mm = s.floor_depth_mm;
+  const PipelineResult r = run_pipeline(render_depth(s), s.camera, two_finger(), config);
+  ASSERT_EQ(r.segmentation.candidates.size(), 1u);
+  const Candidate& block = r.segmentation.candidates.front();
+  const CandidateSearch search = candidate_search(block, r.gripper, {s.camera.width, s.camera.height}, config.graspability);
+  for (int i = 0; i < r.gripper.orientations(); ++i) {
+    ASSERT_LT(block.area_px, config.graspability.contact_min_share * r.gripper.contact_area[i]) << "not a small part";
+    EXPECT_EQ(search.contact_threshold[i], static_cast<int>(std::ceil(config.graspability.contact_min_share * block.area_px)));
+  }
+  ASSERT_FALSE(r.grasps.empty()) << "a lone part smaller than the share of the gap must be graspable";
+  const Eigen::Vector2d centre = pixel_of(s, 2, 1, 5);
+  EXPECT_LE(std::hypot(r.grasps.front().x - centre.x(), r.grasps.front().y - centre.y()), 2.0);
 }
 
 }  // namespace

@@ -241,6 +241,7 @@ TEST(Gaussian, The_evaluators_scores_are_the_smoothed_graspable_maps) {
     SCOPED_TRACE("sigma " + std::to_string(sigma));
     PipelineConfig config;
     config.graspability.gaussian_sigma = sigma;
+    config.graspability.gaussian_sigma_unit = SigmaUnit::px;
     config.graspability.record_maps = true;
     const GripperDescription gripper = load_gripper(std::string(FGE_SOURCE_DIR) + "/grippers/two_finger.json");
     const PipelineResult r = run_pipeline(render_depth(s), s.camera, gripper, config);
@@ -284,7 +285,8 @@ TEST(TieRule, Equal_peaks_resolve_to_the_one_nearest_the_centroid) {
   const GripperModel model = build_gripper_model(pad, 0.5, 1);
   GraspabilityConfig gc;
   gc.orientations = 1;
-  gc.gaussian_sigma = 1.0;
+  gc.gaussian_sigma = 1.0;  // px: small against the bar, so its interior scores exactly 1
+  gc.gaussian_sigma_unit = SigmaUnit::px;
   GraspabilityEvaluator evaluator(model, map.height.size(), gc);
   const auto results = evaluator.evaluate(map, seg);
   ASSERT_TRUE(results[0].found);

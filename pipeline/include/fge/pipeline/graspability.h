@@ -35,8 +35,11 @@ struct GraspabilityConfig {
   int kernel_threads = 1;        // threads inside one kernel call
   int threads = 1;               // candidates evaluated in parallel
   // The Gaussian g of eq. 12, in gaussian_sigma_unit; truncated at 3 sigma. 0 = no smoothing.
-  double gaussian_sigma = 2.0;
-  SigmaUnit gaussian_sigma_unit = SigmaUnit::px;
+  // Default 0.3 contact widths (7.2 mm for the shipped 24 mm opening, 3 mm for the 10 mm pad),
+  // chosen by bin-clearing trials against the judge (README "Defaults chosen by measurement"):
+  // at 2 px the scores saturate at 1.0 and the tie rule, not the score, places the fingers.
+  double gaussian_sigma = 0.3;
+  SigmaUnit gaussian_sigma_unit = SigmaUnit::contact_width;
   // What the gripper may not enter: pixels without a measurement, and outside the image.
   bool invalid_is_collision = true;
   bool border_is_collision = true;
@@ -45,10 +48,15 @@ struct GraspabilityConfig {
   double floor_clearance_mm = 2.0;
   // Peaks within this of the maximum score are ties, resolved by distance to the centroid.
   double tie_tolerance = 1e-6;
-  // Multi-finger contact rule (eq. 13) as a share of the contact region: contact_i needs
-  // T_i >= max(t_min, ceil(contact_min_share * |H_t^i|)), t_min being the gripper's
-  // contact_min_count. 0 = t_min alone (the paper). In [0, 1]; multi-finger grippers only.
-  double contact_min_share = 0.0;
+  // Multi-finger contact rule (eq. 13) as a share: contact_i needs
+  // T_i >= max(t_min, ceil(contact_min_share * min(|H_t^i|, A))), t_min being the gripper's
+  // contact_min_count and A the candidate segment's area in pixels: a share of the contact region,
+  // or of the part's visible face when that is smaller (a nut smaller than the share of the gap
+  // would otherwise never be graspable alone). 0 = t_min alone (the paper). In [0, 1]. A vacuum
+  // pad ignores it (its share is its contact_ratio). Default 0.2, measured with the sigma above:
+  // with t_min alone a corner of the part in the gap counts as contact and the fingers close
+  // beside the part.
+  double contact_min_share = 0.2;
   // Vacuum: a pad needs a flat face. Candidates whose plane fit is worse than this RMS (mm), or
   // tilted more than max_tilt_deg, are skipped (0 = no limit). auto (the default): per candidate,
   // auto_vacuum_flatness_mm of the noise at its depth (noise.h; 0.5 mm on a noise-free frame).
@@ -74,10 +82,11 @@ double vacuum_flatness_limit_mm(const GraspabilityConfig& config, const Candidat
 // The Gaussian's sigma in pixels for this gripper model (its pitch and contact width); throws
 // fge::Error("--sigma", ...) when it exceeds 100 px.
 double gaussian_sigma_px(const GraspabilityConfig& c, const GripperModel& gripper);
-// The contact thresholds used per orientation: the model's contact_threshold (t_min or S_t),
-// raised by contact_min_share for a multi-finger gripper. Throws fge::Error when the share is
-// set for a vacuum gripper.
-std::vector<std::int32_t> contact_thresholds(const GraspabilityConfig& c, const GripperModel& gripper);
+// The contact thresholds used per orientation on a candidate of `candidate_area_px` pixels: the
+// model's contact_threshold (t_min or S_t), raised by contact_min_share for a multi-finger
+// gripper (a vacuum pad's S_t is left as it is). CandidateSearch::contact_threshold holds them.
+std::vector<std::int32_t> contact_thresholds(const GraspabilityConfig& c, const GripperModel& gripper,
+                                             int candidate_area_px);
 
 // Where and with which thresholds one candidate is searched -- the one derivation, used by the
 // evaluator and by analysis/ (compare_kernels re-counts exactly these windows).
@@ -87,6 +96,7 @@ struct CandidateSearch {
   double surface_height_mm = 0.0;      // h: W_t = W >= h (eq. 8)
   double depth_below_surface_mm = 0.0; // d_eff: W_c = W >= h - d_eff (eq. 9)
   bool counts_collision = false;       // C is counted (multi-finger gripper with a collision region)
+  std::vector<std::int32_t> contact_threshold;  // t_i per orientation: contact_i = T_i >= t_i
 };
 // Whether C is counted at all: a multi-finger gripper with a collision region (a vacuum target never is).
 bool counts_collision(const GripperModel& gripper);
@@ -152,7 +162,6 @@ class GraspabilityEvaluator {
 
   const GripperModel& gripper() const { return gripper_; }
   double sigma_px() const { return sigma_px_; }
-  const std::vector<std::int32_t>& contact_thresholds() const { return contact_thresholds_; }
 
  private:
   struct Worker;
@@ -168,7 +177,7 @@ class GraspabilityEvaluator {
   GraspabilityConfig config_;
   double sigma_px_ = 0.0;
   stages::GaussianSmoother smoother_{0.0};
-  std::vector<std::int32_t> contact_thresholds_, collision_thresholds_;
+  std::vector<std::int32_t> collision_thresholds_;
   std::vector<std::unique_ptr<Worker>> workers_;
 };
 
