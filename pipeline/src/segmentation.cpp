@@ -109,10 +109,10 @@ void resolve_workspace(const SegmentationConfig& config, const Image<std::uint8_
 }
 
 // Stage 2: runs of inner pixels, row by row. A pixel is an edge when it is invalid or a 4-neighbour
-// is invalid or differs by more than tau; it is inner when it is valid, in the workspace and all
-// its in-image links are smooth. "Smooth" links between neighbours are computed once per row pair,
+// is invalid or differs by more than tau; it is inner when it is valid, in the workspace, not in
+// the floor band (lower than floor_band_mm) and all its in-image links are smooth. "Smooth" links between neighbours are computed once per row pair,
 // branch-free over whole rows (each term is 0/1, so & is a logical and).
-void find_inner_runs(const HeightMap& map, const Image<std::uint8_t>& workspace, float tau,
+void find_inner_runs(const HeightMap& map, const Image<std::uint8_t>& workspace, float tau, float floor_band_mm,
                      SegmentationScratch& scratch) {
   const int W = map.height.width(), H = map.height.height();
   auto& down_prev = scratch.down_prev;
@@ -144,8 +144,9 @@ void find_inner_runs(const HeightMap& map, const Image<std::uint8_t>& workspace,
     }
     const std::uint8_t* dp = down_prev.data();
     std::uint8_t* in = inner.data();
-    in[0] = (v[0] != 0) & (ws[0] ? 1 : 0) & rt[0] & dn[0] & dp[0];
-    for (int x = 1; x < W; ++x) in[x] = (v[x] != 0) & (ws[x] ? 1 : 0) & rt[x] & rt[x - 1] & dn[x] & dp[x];
+    in[0] = (v[0] != 0) & (ws[0] ? 1 : 0) & (h[0] >= floor_band_mm ? 1 : 0) & rt[0] & dn[0] & dp[0];
+    for (int x = 1; x < W; ++x)
+      in[x] = (v[x] != 0) & (ws[x] ? 1 : 0) & (h[x] >= floor_band_mm ? 1 : 0) & rt[x] & rt[x - 1] & dn[x] & dp[x];
     row_start[y] = static_cast<int>(runs.size());
     // Runs of 1 bytes, skipping 8 bytes at a time while they are all 0 (or all 1).
     auto word = [&](int at) {
@@ -224,14 +225,14 @@ int label_regions(const HeightMap& map, SegmentationScratch& scratch, Image<std:
   return static_cast<int>(stats.size()) - 1;
 }
 
-// Stage 4: regions large enough and above the floor, highest mean first (ties: lower label), the
-// K highest kept, into scratch.order.
-void rank_regions(const SegmentationConfig& config, double min_height_mm, SegmentationScratch& scratch) {
+// Stage 4: regions large enough (every pixel is above the floor band already), highest mean first
+// (ties: lower label), the K highest kept, into scratch.order.
+void rank_regions(const SegmentationConfig& config, SegmentationScratch& scratch) {
   const std::vector<RegionStats>& stats = scratch.regions;
   std::vector<int>& order = scratch.order;
   order.clear();
   for (int l = 1; l < static_cast<int>(stats.size()); ++l)
-    if (stats[l].area >= config.min_area_px && stats[l].sum_h / stats[l].area >= min_height_mm) order.push_back(l);
+    if (stats[l].area >= config.min_area_px) order.push_back(l);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     return stats[a].sum_h / stats[a].area > stats[b].sum_h / stats[b].area;
   });
@@ -329,9 +330,10 @@ void segment(const HeightMap& map, const SegmentationConfig& config, const Image
     seg.workspace_pixels = pixels;
     seg.workspace_bounds = pixels ? Rect{x0, y0, x1 - x0 + 1, y1 - y0 + 1} : Rect{};
   }
-  find_inner_runs(map, seg.workspace, static_cast<float>(seg.edge_threshold_mm), scratch);
+  find_inner_runs(map, seg.workspace, static_cast<float>(seg.edge_threshold_mm), static_cast<float>(config.min_height_mm),
+                  scratch);
   seg.region_count = label_regions(map, scratch, seg.labels);
-  rank_regions(config, config.min_height_mm, scratch);
+  rank_regions(config, scratch);
   for (int label : scratch.order) {
     seg.candidates.push_back(describe_candidate(map, config, seg.plane_rms_tolerance_mm, pitch_mm, label, scratch));
     Candidate& c = seg.candidates.back();

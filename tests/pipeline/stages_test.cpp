@@ -135,6 +135,28 @@ TEST(Segmentation, A_lower_percentile_surface_height_ignores_outliers) {
   EXPECT_FLOAT_EQ(seg.candidates[0].surface_height_mm, 10.0f);
 }
 
+// Issue 7: a thin part leaning on another joins the floor through its low end, where the step is
+// below tau. The floor band (min_height_mm) is cut out pixel by pixel, so the part above it is a
+// candidate of its own; before, the whole region (floor and part) had a mean height near 0 and
+// was dropped as floor (fge eval: 18-25 of 30 strip attempts "no candidate segment").
+TEST(Segmentation, A_part_joined_to_the_floor_by_a_gentle_slope_is_a_candidate) {
+  HeightMap map = flat_map(80, 60, 0.0f);
+  for (int y = 20; y < 32; ++y)
+    for (int x = 10; x < 60; ++x) map.height(x, y) = 0.85f + 0.1f * static_cast<float>(x - 10);  // 0.85 .. 5.75 mm
+  SegmentationConfig c;
+  c.edge_threshold_mm = 2.0;
+  const Segmentation seg = segment(map, c, {}, 0.5);
+  ASSERT_EQ(seg.candidates.size(), 1u) << "the floor is no candidate, the ramp above the floor band is one";
+  const Candidate& ramp = seg.candidates.front();
+  EXPECT_GE(ramp.surface_height_mm, c.min_height_mm);
+  EXPECT_EQ(ramp.bounds.y, 20);
+  EXPECT_EQ(ramp.bounds.height, 12);
+  EXPECT_EQ(ramp.bounds.x, 17);  // the first column at or above 1.5 mm (0.85 + 0.7)
+  EXPECT_EQ(ramp.bounds.right(), 59);  // the high end's column steps 5.75 mm down to the floor: an edge
+  // Columns 17..58; where the ramp is more than tau above the floor (x >= 22) its two side rows are edges.
+  EXPECT_EQ(ramp.area_px, 5 * 12 + 37 * 10);
+}
+
 TEST(Thresholds, Contact_and_collision_follow_eq_8_9_and_the_invalid_rule) {
   HeightMap map = flat_map(5, 1, 0.0f);
   const float heights[5] = {10.0f, 9.99f, 6.0f, 5.0f, 0.0f};

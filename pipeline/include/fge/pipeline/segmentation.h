@@ -25,7 +25,9 @@ struct SegmentationConfig {
   AutoMm edge_threshold_mm;
   int min_area_px = 60;
   int max_candidates = 9;  // K
-  // Regions whose mean height is within this of the reference plane are the floor, not parts.
+  // Pixels lower than this above the reference plane are the floor: they belong to no region.
+  // (Dropping whole regions whose mean height is this low, as before, dropped every thin part
+  // joined to the floor through an end whose step is below tau: a strip leaning on another.)
   double min_height_mm = 1.5;
   // A plane whose RMS residual exceeds this is replaced by a quadric fit. auto (the default):
   // auto_plane_rms_tolerance_mm of the noise at the working distance, 0.5 mm without noise.
