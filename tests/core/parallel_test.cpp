@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 #include "fge/core/error.h"
 
@@ -25,18 +27,33 @@ TEST(ParallelFor, EveryItemOnceWorkersInRange) {
 }
 
 TEST(ParallelFor, FirstExceptionReachesTheCallerFromAnyThread) {
+  // Items after the failing one wait until it has thrown and then take 1 ms each: the remaining
+  // 9,962 items would need seconds, while the failing worker needs microseconds to stop the loop.
+  // So the bound below holds however the threads are scheduled, short of a multi-second stall.
   for (int threads : {1, 2, 4}) {
     std::atomic<int> started{0};
+    std::atomic<bool> thrown{false};
     try {
       parallel_for(10000, threads, [&](int i, int) {
         ++started;
-        if (i == 37) throw Error("item 37", "broken");
+        if (i == 37) {
+          thrown = true;
+          throw Error("item 37", "broken");
+        }
+        if (i > 37) {
+          while (!thrown) std::this_thread::yield();
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
       });
       FAIL() << "no exception";
     } catch (const Error& e) {
       EXPECT_STREQ(e.what(), "item 37: broken");
     }
-    EXPECT_LT(started.load(), 10000) << "items kept starting after the failure";
+    if (threads == 1) {
+      EXPECT_EQ(started.load(), 38) << "one thread: nothing may start after the failing item";
+    } else {
+      EXPECT_LT(started.load(), 1000) << "items kept starting after the failure";
+    }
   }
 }
 
