@@ -9,6 +9,7 @@ function(fge_add_test_suite name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # tests/support/
   target_compile_definitions(${name} PRIVATE
     FGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FGE_SHARED_DATA_DIR="${FGE_SHARED_DATA_DIR}")

@@ -1,4 +1,5 @@
 #include "fge/core/json.h"
+#include "support/error_of.h"
 
 #include <gtest/gtest.h>
 
@@ -8,14 +9,7 @@
 namespace fge {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using fge::test_support::error_of;
 
 TEST(JsonReader, ReadsTypedKeysAndKeepsDefaultsForAbsentOnes) {
   const json::Json j = json::parse(R"({"n": 8, "x": 2.5, "on": true, "name": "fft", "whole": 8.0})", "cfg");

@@ -14,6 +14,7 @@
 #include "fge/core/error.h"
 #include "fge/datasets/dataset.h"
 #include "tiny_config.h"
+#include "support/error_of.h"
 
 namespace fge::datasets {
 namespace {
@@ -27,14 +28,7 @@ fs::path scratch() {
   return dir;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using fge::test_support::error_of;
 
 void write_json(const fs::path& path, const nlohmann::json& j) {
   fs::create_directories(path.parent_path());

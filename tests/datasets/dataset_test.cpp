@@ -14,6 +14,7 @@
 #include "fge/datasets/generate.h"
 #include "fge/datasets/sha256.h"
 #include "tiny_config.h"
+#include "support/error_of.h"
 
 namespace fge::datasets {
 namespace {
@@ -40,14 +41,7 @@ std::string file_bytes(const fs::path& p) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using fge::test_support::error_of;
 
 TEST(Sha256, KnownVectors) {
   EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");

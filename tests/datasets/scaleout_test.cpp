@@ -13,6 +13,7 @@
 #include "fge/core/json.h"
 #include "fge/datasets/dataset.h"
 #include "tiny_config.h"
+#include "support/error_of.h"
 
 namespace fge::datasets {
 namespace {
@@ -54,14 +55,7 @@ void expect_same_bytes(const fs::path& a, const fs::path& b) {
   }
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using fge::test_support::error_of;
 
 const DatasetConfig kConfig = tiny_config();
 constexpr int kScenes = 5;

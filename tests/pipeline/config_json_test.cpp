@@ -8,6 +8,7 @@
 
 #include "fge/core/error.h"
 #include "fge/pipeline/pipeline.h"
+#include "support/error_of.h"
 
 namespace fge::pipeline {
 namespace {
@@ -15,12 +16,7 @@ namespace {
 // The message of the error from_json throws on `text`, or "" when it does not throw.
 std::string error_of(const std::string& text) {
   PipelineConfig c;
-  try {
-    from_json(nlohmann::json::parse(text), c, "cfg.json");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return fge::test_support::error_of([&] { from_json(nlohmann::json::parse(text), c, "cfg.json"); });
 }
 
 TEST(ConfigJson, Front_end_sections_are_strict_and_name_the_key) {

@@ -9,6 +9,7 @@
 
 #include "fge/core/error.h"
 #include "test_scenes.h"
+#include "support/error_of.h"
 
 namespace fge::sensor {
 namespace {
@@ -402,15 +403,7 @@ TEST(Sensor, PatternModesDecodeAPlane) {
 
 // ---- bad input ----------------------------------------------------------------------------
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no fge::Error thrown)";
-}
+using fge::test_support::error_of;
 
 TEST(SensorErrors, EmptyScene) {
   EXPECT_NE(error_of([] { Sensor{Scene{}}; }).find("empty scene"), std::string::npos);
