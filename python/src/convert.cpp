@@ -128,9 +128,12 @@ bool as_path(py::handle o, std::string& path) {
     path = o.cast<std::string>();
     return true;
   }
-  const py::object fspath = py::module_::import("os").attr("PathLike");
-  if (py::isinstance(o, fspath)) {
-    path = py::str(py::module_::import("os").attr("fspath")(o)).cast<std::string>();
+  // Dicts, arrays and None are never paths: answered without the os.PathLike check (an ABC
+  // isinstance costs tens of microseconds, on every frame a planner plans).
+  if (o.is_none() || py::isinstance<py::dict>(o) || py::isinstance<py::array>(o)) return false;
+  const py::object os = py::module_::import("os");
+  if (py::isinstance(o, os.attr("PathLike"))) {
+    path = py::str(os.attr("fspath")(o)).cast<std::string>();
     return true;
   }
   return false;
