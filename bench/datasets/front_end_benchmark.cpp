@@ -80,7 +80,7 @@ void BM_FrontEndAuto(benchmark::State& state) {
     pipeline::find_container(ns.patches, noise.sigma_at(map.median_depth_mm), config.container, container, cs);
     found = container.found;
     if (found) {
-      pipeline::container_inside(f.depth_mm, f.camera, container, config.container, inside);
+      pipeline::container_inside(f.depth_mm, f.camera, container, config.container, inside, cs);
       pipeline::heights_from_plane(f.depth_mm, f.camera, container.floor.normal, container.floor.offset, map);
     }
     pipeline::segment(map, config.segmentation, found ? inside : whole_frame, pitch, seg, ss, &noise,
@@ -110,7 +110,7 @@ struct FrontEndStages {
     pipeline::estimate_noise(f.depth_mm, f.camera, config.noise, noise, ns);
     sigma = noise.sigma_at(map.median_depth_mm);
     pipeline::find_container(ns.patches, sigma, config.container, container, cs);
-    pipeline::container_inside(f.depth_mm, f.camera, container, config.container, inside);
+    pipeline::container_inside(f.depth_mm, f.camera, container, config.container, inside, cs);
   }
 };
 void BM_FrontEndNoise(benchmark::State& state) {
@@ -134,7 +134,7 @@ void BM_FrontEndInside(benchmark::State& state) {
   const sensor::Frame& f = timing_scene().frame;
   FrontEndStages s;
   for (auto _ : state) {
-    pipeline::container_inside(f.depth_mm, f.camera, s.container, s.config.container, s.inside);
+    pipeline::container_inside(f.depth_mm, f.camera, s.container, s.config.container, s.inside, s.cs);
     benchmark::DoNotOptimize(s.inside.data());
   }
 }

@@ -222,12 +222,20 @@ void heights_from_plane(const Image<float>& depth_mm, const CameraIntrinsics& ca
   map.reference = "floor plane";
   const float a = static_cast<float>(map.model.a), b = static_cast<float>(map.model.b),
               c = static_cast<float>(map.model.c), d = static_cast<float>(map.model.d);
-  for (int y = 0; y < depth_mm.height(); ++y) {
-    const float* z = depth_mm.row(y);
-    const std::uint8_t* ok = map.valid.row(y);
-    float* h = map.height.row(y);
+  const int W = depth_mm.width(), H = depth_mm.height();
+  for (int y = 0; y < H; ++y) {
+    const float* __restrict z = depth_mm.row(y);
+    const std::uint8_t* __restrict ok = map.valid.row(y);
+    float* __restrict h = map.height.row(y);
     const float row = b * y + c;
-    for (int x = 0; x < depth_mm.width(); ++x) h[x] = ok[x] ? z[x] * (a * x + row) + d : 0.0f;
+    // Branch-free (invalid: +0.0f, as the map has them) and unaliased, so that it vectorises.
+    for (int x = 0; x < W; ++x) {
+      const float v = z[x] * (a * static_cast<float>(x) + row) + d;
+      std::uint32_t u;
+      std::memcpy(&u, &v, 4);
+      u &= ok[x] ? 0xffffffffu : 0u;
+      std::memcpy(h + x, &u, 4);
+    }
   }
 }
 

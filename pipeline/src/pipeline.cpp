@@ -86,13 +86,14 @@ Image<std::uint8_t> load_workspace_mask(const std::string& path) {
 GraspDepth grasp_depth(const Image<float>& depth_mm, const HeightMap& map, const Candidate& candidate,
                        const kernels::Mask& contact, int x, int y) {
   const float h = static_cast<float>(candidate.surface_height_mm);  // as threshold_contact compares
+  const float top = static_cast<float>(candidate.top_height_mm);
   const int ax = contact.width() / 2, ay = contact.height() / 2;
   std::vector<double> depths;
   for (int v = 0; v < contact.height(); ++v)
     for (int u = 0; u < contact.width(); ++u) {
       const int px = x + u - ax, py = y + v - ay;
       if (!contact(u, v) || px < 0 || py < 0 || px >= map.height.width() || py >= map.height.height()) continue;
-      if (map.valid(px, py) && map.height(px, py) >= h) depths.push_back(depth_mm(px, py));
+      if (map.valid(px, py) && map.height(px, py) >= h && map.height(px, py) <= top) depths.push_back(depth_mm(px, py));
     }
   if (!depths.empty()) return {median(std::move(depths)), "contact region"};
   return {map.model.depth_at(x, y, candidate.height_at(x, y)), "surface fit"};
@@ -227,7 +228,7 @@ const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const Cam
     find_container(s.noise_scratch.patches, r.noise.sigma_at(r.height_map.median_depth_mm), config.container,
                    r.container, s.container_scratch);
     if (r.container.found) {
-      container_inside(depth_mm, camera, r.container, config.container, s.container_inside);
+      container_inside(depth_mm, camera, r.container, config.container, s.container_inside, s.container_scratch);
       workspace = &s.container_inside;
       r.workspace_source = "container";
       // Heights above the fitted floor (an oblique camera needs no background frame); a
@@ -323,6 +324,7 @@ nlohmann::json candidates_to_json(const PipelineResult& r, const PipelineConfig&
                    {"centroid", {c.centroid.x(), c.centroid.y()}},
                    {"mean_height_mm", c.mean_height_mm},
                    {"surface_height_mm", c.surface_height_mm},
+                   {"top_height_mm", c.top_height_mm},
                    {"fit", c.fit == SurfaceFit::plane ? "plane" : "quadric"},
                    {"plane_rms_mm", c.plane_rms_mm},
                    {"fit_rms_mm", c.fit_rms_mm},

@@ -13,6 +13,7 @@
 #include "fge/core/error.h"
 #include "fge/core/json.h"
 #include "fge/core/stats.h"
+#include "runs.h"
 
 namespace fge::pipeline {
 using RegionStats = SegmentationScratch::Region;
@@ -148,22 +149,7 @@ void find_inner_runs(const HeightMap& map, const Image<std::uint8_t>& workspace,
     for (int x = 1; x < W; ++x)
       in[x] = (v[x] != 0) & (ws[x] ? 1 : 0) & (h[x] >= floor_band_mm ? 1 : 0) & rt[x] & rt[x - 1] & dn[x] & dp[x];
     row_start[y] = static_cast<int>(runs.size());
-    // Runs of 1 bytes, skipping 8 bytes at a time while they are all 0 (or all 1).
-    auto word = [&](int at) {
-      std::uint64_t u;
-      std::memcpy(&u, in + at, 8);
-      return u;
-    };
-    int x = 0;
-    while (x < W) {
-      while (x + 8 <= W && word(x) == 0) x += 8;
-      while (x < W && !in[x]) ++x;
-      if (x >= W) break;
-      const int x0 = x;
-      while (x + 8 <= W && word(x) == 0x0101010101010101ull) x += 8;
-      while (x < W && in[x]) ++x;
-      runs.push_back({y, x0, x - 1, static_cast<int>(runs.size())});
-    }
+    run_regions::append_row(in, W, y, runs);
     std::swap(down_prev, down);
   }
   row_start[H] = static_cast<int>(runs.size());
@@ -175,21 +161,7 @@ void find_inner_runs(const HeightMap& map, const Image<std::uint8_t>& workspace,
 int label_regions(const HeightMap& map, SegmentationScratch& scratch, Image<std::int32_t>& labels) {
   const int W = map.height.width(), H = map.height.height();
   std::vector<Run>& runs = scratch.runs;
-  const std::vector<int>& row_start = scratch.row_start;
-  auto find = [&](int r) {
-    while (runs[r].parent != r) r = runs[r].parent = runs[runs[r].parent].parent;
-    return r;
-  };
-  for (int y = 1; y < H; ++y) {
-    int above = row_start[y - 1];
-    for (int r = row_start[y]; r < row_start[y + 1]; ++r) {
-      while (above < row_start[y] && runs[above].x1 < runs[r].x0) ++above;
-      for (int k = above; k < row_start[y] && runs[k].x0 <= runs[r].x1; ++k) {
-        const int a = find(k), b = find(r);
-        if (a != b) runs[std::max(a, b)].parent = std::min(a, b);
-      }
-    }
-  }
+  run_regions::join_rows(runs, scratch.row_start, H, /*eight=*/false);
   labels.reset(W, H, 0);
   std::vector<int>& run_label = scratch.run_label;
   run_label.resize(runs.size());
@@ -198,7 +170,7 @@ int label_regions(const HeightMap& map, SegmentationScratch& scratch, Image<std:
   std::vector<RegionStats>& stats = scratch.regions;
   stats.assign(1, RegionStats{});
   for (std::size_t r = 0; r < runs.size(); ++r) {
-    const int root = find(static_cast<int>(r));
+    const int root = run_regions::find(runs, static_cast<int>(r));
     if (!root_label[root]) {
       root_label[root] = static_cast<int>(stats.size());
       stats.emplace_back();
@@ -212,6 +184,7 @@ int label_regions(const HeightMap& map, SegmentationScratch& scratch, Image<std:
       lab[x] = label;
       st.sum_h += h[x];
       st.min_h = std::min(st.min_h, static_cast<double>(h[x]));
+      st.max_h = std::max(st.max_h, static_cast<double>(h[x]));
     }
     const int len = run.x1 - run.x0 + 1;
     st.area += len;
@@ -338,6 +311,7 @@ void segment(const HeightMap& map, const SegmentationConfig& config, const Image
     seg.candidates.push_back(describe_candidate(map, config, seg.plane_rms_tolerance_mm, pitch_mm, label, scratch));
     Candidate& c = seg.candidates.back();
     c.id = static_cast<int>(seg.candidates.size()) - 1;
+    c.top_height_mm = scratch.regions[label].max_h + seg.edge_threshold_mm;
     if (have_noise)
       c.noise_sigma_mm = noise->sigma_at(map.model.depth_at(c.centroid.x(), c.centroid.y(), c.mean_height_mm));
   }

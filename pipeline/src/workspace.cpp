@@ -2,17 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <span>
 
 #include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "fge/core/error.h"
 #include "fge/core/json.h"
 #include "fge/core/stats.h"
+#include "runs.h"
 
 namespace fge::pipeline {
 namespace {
@@ -305,6 +306,12 @@ void find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, c
 
 void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& camera, const Container& container,
                       const ContainerConfig& config, Image<std::uint8_t>& inside) {
+  ContainerScratch scratch;
+  container_inside(depth_mm, camera, container, config, inside, scratch);
+}
+
+void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& camera, const Container& container,
+                      const ContainerConfig& config, Image<std::uint8_t>& inside, ContainerScratch& scratch) {
   const int W = depth_mm.width(), H = depth_mm.height();
   inside.resize(W, H);
   if (!container.found) {
@@ -321,51 +328,89 @@ void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& came
                                      p.normal.y() * camera.cy / camera.fy),
                   static_cast<float>(p.offset)};
   };
-  std::vector<Linear> walls;
-  for (const Plane& w : container.walls) walls.push_back(linear(w));
   const Linear floor = linear(container.floor);
   const float margin = static_cast<float>(config.margin_mm);
   // Below the rim (when the walls showed one): what stands higher is the rim itself or beyond it.
   const float top = container.rim_height_mm > config.margin_mm ? static_cast<float>(container.rim_height_mm) - margin
                                                                 : std::numeric_limits<float>::infinity();
+  // Measured pixels below the rim, then in front of each wall: one pass per plane, each free of
+  // branches so that it vectorises. Unmeasured pixels are 0 here and decided below (inside when
+  // enclosed by the inside).
   for (int y = 0; y < H; ++y) {
     const float* z = depth_mm.row(y);
     std::uint8_t* out = inside.row(y);
+    const float by = floor.b * y;
     for (int x = 0; x < W; ++x) {
-      const float depth = z[x];
-      if (!(std::isfinite(depth) && depth > 0.0f)) {
-        out[x] = 0;  // decided below: inside when enclosed by the inside
-        continue;
-      }
-      bool in = depth * (floor.a * x + floor.b * y + floor.c) + floor.d < top;
-      for (const Linear& w : walls) in = in && depth * (w.a * x + w.b * y + w.c) + w.d >= margin;
-      out[x] = in ? 1 : 0;
+      std::uint32_t bits;
+      std::memcpy(&bits, z + x, 4);
+      const bool measured = bits - 1u < 0x7f7fffffu;  // positive and finite
+      out[x] = measured & (z[x] * (floor.a * static_cast<float>(x) + by + floor.c) + floor.d < top) ? 1 : 0;
     }
   }
-  // One region: the largest 8-connected piece of measured inside pixels (specks in front of every
-  // wall plane but outside the bin -- things beyond an unseen wall -- are dropped), with its holes
-  // (shadows and unmeasured surfaces within it; 4-connected pieces of the rest that do not reach
-  // the image border) filled.
-  cv::Mat mask(H, W, CV_8UC1, inside.data()), labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  int best = 0, best_area = 0;
-  for (int l = 1; l < count; ++l)
-    if (stats.at<int>(l, cv::CC_STAT_AREA) > best_area) best = l, best_area = stats.at<int>(l, cv::CC_STAT_AREA);
-  for (int y = 0; y < H; ++y) {
-    const int* label = labels.ptr<int>(y);
-    std::uint8_t* out = inside.row(y);
-    for (int x = 0; x < W; ++x) out[x] = label[x] == best && best > 0 ? 0 : 1;  // the complement, for now
+  for (const Plane& plane : container.walls) {
+    const Linear w = linear(plane);
+    for (int y = 0; y < H; ++y) {
+      const float* z = depth_mm.row(y);
+      std::uint8_t* out = inside.row(y);
+      const float by = w.b * y;
+      for (int x = 0; x < W; ++x)
+        out[x] &= z[x] * (w.a * static_cast<float>(x) + by + w.c) + w.d >= margin ? 1 : 0;
+    }
   }
-  const int rest = cv::connectedComponents(mask, labels, 4, CV_32S);
-  std::vector<std::uint8_t> reaches_border(rest, 0);
-  for (int x = 0; x < W; ++x) reaches_border[labels.at<int>(0, x)] = reaches_border[labels.at<int>(H - 1, x)] = 1;
-  for (int y = 0; y < H; ++y) reaches_border[labels.at<int>(y, 0)] = reaches_border[labels.at<int>(y, W - 1)] = 1;
+  // One region: specks in front of every wall plane but outside the bin (things beyond an unseen
+  // wall) are dropped; shadows and unmeasured surfaces within it are filled.
+  keep_largest_region_filled(inside, scratch);
+}
+
+void keep_largest_region_filled(Image<std::uint8_t>& mask, ContainerScratch& s) {
+  const int W = mask.width(), H = mask.height();
+  // The set pixels' runs, joined into 8-connected regions (roots: each region's first run).
+  auto& runs = s.region_runs;
+  runs.clear();
+  s.region_rows.assign(H + 1, 0);
   for (int y = 0; y < H; ++y) {
-    const int* label = labels.ptr<int>(y);
-    std::uint8_t* out = inside.row(y);
-    for (int x = 0; x < W; ++x) out[x] = out[x] && reaches_border[label[x]] ? 0 : 1;
+    s.region_rows[y] = static_cast<int>(runs.size());
+    run_regions::append_row(mask.row(y), W, y, runs);
   }
-  if (best == 0) std::fill(inside.pixels().begin(), inside.pixels().end(), std::uint8_t{0});
+  s.region_rows[H] = static_cast<int>(runs.size());
+  run_regions::join_rows(runs, s.region_rows, H, /*eight=*/true);
+  s.area.assign(runs.size(), 0);
+  for (int r = 0; r < static_cast<int>(runs.size()); ++r)
+    s.area[run_regions::find(runs, r)] += runs[r].x1 - runs[r].x0 + 1;
+  int best = -1, best_area = 0;
+  for (int r = 0; r < static_cast<int>(runs.size()); ++r)
+    if (runs[r].parent == r && s.area[r] > best_area) best = r, best_area = s.area[r];
+  if (best < 0) {
+    std::fill(mask.pixels().begin(), mask.pixels().end(), std::uint8_t{0});
+    return;
+  }
+  // The rest (every pixel not in the region) as runs: the gaps between the region's runs in each
+  // row, joined 4-connected; its pieces that reach the border are the outside.
+  auto& rest = s.rest_runs;
+  rest.clear();
+  s.rest_rows.assign(H + 1, 0);
+  for (int y = 0; y < H; ++y) {
+    s.rest_rows[y] = static_cast<int>(rest.size());
+    int next = 0;  // first column not yet covered
+    for (int r = s.region_rows[y]; r < s.region_rows[y + 1]; ++r) {
+      if (run_regions::find(runs, r) != best) continue;
+      if (runs[r].x0 > next) rest.push_back({y, next, runs[r].x0 - 1, static_cast<int>(rest.size())});
+      next = runs[r].x1 + 1;
+    }
+    if (next < W) rest.push_back({y, next, W - 1, static_cast<int>(rest.size())});
+  }
+  s.rest_rows[H] = static_cast<int>(rest.size());
+  run_regions::join_rows(rest, s.rest_rows, H, /*eight=*/false);
+  s.reaches_border.assign(rest.size(), 0);
+  for (int r = 0; r < static_cast<int>(rest.size()); ++r) {
+    const auto& run = rest[r];
+    if (run.y == 0 || run.y == H - 1 || run.x0 == 0 || run.x1 == W - 1)
+      s.reaches_border[run_regions::find(rest, r)] = 1;
+  }
+  std::fill(mask.pixels().begin(), mask.pixels().end(), std::uint8_t{1});
+  for (int r = 0; r < static_cast<int>(rest.size()); ++r)
+    if (s.reaches_border[run_regions::find(rest, r)])
+      std::memset(mask.row(rest[r].y) + rest[r].x0, 0, static_cast<std::size_t>(rest[r].x1 - rest[r].x0 + 1));
 }
 
 }  // namespace fge::pipeline

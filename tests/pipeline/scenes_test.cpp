@@ -93,6 +93,36 @@ TEST_P(OneBox, Two_finger_grasps_the_centre_across_the_short_side) {
 
 INSTANTIATE_TEST_SUITE_P(Angles, OneBox, ::testing::Values(0, 2, 3, 4, 7));
 
+TEST(Scenes, Grasp_depth_ignores_what_stands_above_the_candidates_top) {
+  // A 24 x 24 px plateau 20 mm up (depth 330 mm) on a floor at 350 mm, with a 2 x 3 px speck of
+  // near-range junk (150 mm: a real sensor's outliers, the ARC frame has them) on it. The speck
+  // is its own tiny region, not a candidate; the plateau is. Six of the nine contact pixels of a
+  // 3 x 3 contact region over the speck are junk: their median would put Z_s at 150 mm, 180 mm
+  // above the plateau. Z_s is the plateau's 330 mm.
+  Image<float> depth(64, 64, 350.0f);
+  for (int y = 20; y < 44; ++y)
+    for (int x = 20; x < 44; ++x) depth(x, y) = 330.0f;
+  for (int y = 30; y < 32; ++y)
+    for (int x = 30; x < 33; ++x) depth(x, y) = 150.0f;
+  const HeightMap map = make_height_map(depth, {});
+  SegmentationConfig config;
+  config.min_area_px = 20;
+  const Segmentation seg = segment(map, config, {}, 0.6);
+  ASSERT_EQ(seg.candidates.size(), 1u);
+  const Candidate& plateau = seg.candidates.front();
+  EXPECT_NEAR(plateau.surface_height_mm, 20.0, 1e-4);
+  EXPECT_NEAR(plateau.top_height_mm, 20.0 + seg.edge_threshold_mm, 1e-4);
+  const kernels::Mask contact(3, 3, 1);
+  const GraspDepth z = grasp_depth(depth, map, plateau, contact, 31, 31);
+  EXPECT_EQ(z.source, "contact region");
+  EXPECT_FLOAT_EQ(z.depth_mm, 330.0);
+  // Only junk under the mask: no contact pixel of the candidate, so its fitted surface.
+  const kernels::Mask one(1, 1, 1);
+  const GraspDepth speck = grasp_depth(depth, map, plateau, one, 31, 30);
+  EXPECT_EQ(speck.source, "surface fit");
+  EXPECT_NEAR(speck.depth_mm, 330.0, 1e-3);
+}
+
 TEST(Scenes, Two_finger_grasp_depth_is_the_contact_regions_not_the_floor_seen_through_a_hole) {
   // A square frame (a nut seen from above): 30 x 30 mm outside, 6 mm walls, 8 mm high, an
   // 18 x 18 mm hole in the middle. The fingers (40 mm opening) close across it; the tie rule puts

@@ -119,10 +119,14 @@ class GraspPlanner {
 // a thin part at the floor, and the fingers, d_eff deeper, would go into it. So Z_s is the depth
 // of what the contact region touches: the median measured depth of the pixels of `contact` (a
 // contact mask H_t^i, anchored at its centre pixel) placed at (x, y) that are contact pixels of
-// the candidate's threshold (W_t = 1, eq. 8: measured and at least its surface height h). Each
-// such pixel lies at or above h, so the fingertips, d_eff below Z_s, stay at or above h - d_eff,
-// the level the collision counts cleared. For a pad this is the face under the pad. When no pixel
-// qualifies (a 1 x 1 mask on a pixel below h), the candidate's fitted surface at (x, y).
+// the candidate's threshold (W_t = 1, eq. 8: measured and at least its surface height h) and
+// no higher than the candidate's top (Candidate::top_height_mm): what stands higher -- another
+// object, or a real sensor's junk specks of near-range pixels, hundreds of mm "up" -- is not the
+// surface the pose starts from (on the ARC frame such specks took Z_s to 318.7 mm where the
+// candidate lay at 608 mm). Each such pixel lies at or above h, so the fingertips, d_eff below
+// Z_s, stay at or above h - d_eff, the level the collision counts cleared. For a pad this is the
+// face under the pad. When no pixel qualifies (a 1 x 1 mask on a pixel below h), the candidate's
+// fitted surface at (x, y).
 struct GraspDepth {
   double depth_mm = 0.0;
   std::string source;  // "contact region" or "surface fit"

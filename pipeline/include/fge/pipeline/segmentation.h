@@ -59,6 +59,9 @@ struct Candidate {
   Eigen::Vector2d centroid{0, 0};  // pixel coordinates
   double mean_height_mm = 0;
   double surface_height_mm = 0;    // h (paper eq. 8-9)
+  // The highest a pixel of this candidate's surface reaches: its segment's highest height plus tau
+  // (a neighbour higher by more would have been an edge). Above it lies something else.
+  double top_height_mm = 0;
   SurfaceFit fit = SurfaceFit::plane;
   // Height model: plane  h = c0 + c1 x + c2 y; quadric adds c3 x^2 + c4 x y + c5 y^2
   // (x, y relative to the centroid).
@@ -106,7 +109,7 @@ struct SegmentationScratch {
   std::vector<float> heights;
   struct Region {
     int area = 0;
-    double sum_h = 0, min_h = 1e300;
+    double sum_h = 0, min_h = 1e300, max_h = -1e300;
     double sum_x = 0, sum_y = 0;
     int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
   };

@@ -90,6 +90,14 @@ struct ContainerScratch {
   std::vector<int> support;
   std::vector<std::uint8_t> taken;
   std::vector<float> levels;
+  // The inside's regions (keep_largest_region_filled), as runs of pixels.
+  struct Run {
+    int y, x0, x1;  // columns [x0, x1]
+    int parent;
+  };
+  std::vector<Run> region_runs, rest_runs;
+  std::vector<int> region_rows, rest_rows, area;
+  std::vector<std::uint8_t> reaches_border;
 };
 
 // Finds the container from `patches` (NoiseScratch::patches: every fully measured patch) given the
@@ -100,6 +108,14 @@ Container find_container(const std::vector<SurfacePatch>& patches, double sigma_
 
 // The inside (1) of a found container (step 5 above; the whole image when none was found).
 void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& camera, const Container& container,
+                      const ContainerConfig& config, Image<std::uint8_t>& inside, ContainerScratch& scratch);
+void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& camera, const Container& container,
                       const ContainerConfig& config, Image<std::uint8_t>& inside);
+
+// Step 5's region, in place: of the set pixels of `mask` (each 0 or 1) the largest 8-connected
+// region (ties: the one whose first pixel comes first in raster order), with its holes -- the
+// 4-connected pieces of the rest that do not reach the image border -- filled; all 0 when no pixel
+// is set.
+void keep_largest_region_filled(Image<std::uint8_t>& mask, ContainerScratch& scratch);
 
 }  // namespace fge::pipeline
