@@ -247,7 +247,7 @@ void add_grasp_command(CLI::App& app) {
               "K, candidate segments kept, highest first");
   CLI::Option* depth_scale = config_flag(cmd, f, "--depth-scale", [](C& c) -> auto& { return c.depth.depth_scale; },
                                          "mm per unit of a 16-bit depth PNG (default: the camera file's depth_scale)");
-  o->overrides.push_back([o, depth_scale](C&) {
+  o->overrides.push_back([o = o.get(), depth_scale](C&) {
     if (depth_scale->count() > 0 && !(o->flags.depth.depth_scale > 0))
       throw Error("--depth-scale", "must be a positive number of mm per unit");
   });
@@ -255,7 +255,7 @@ void add_grasp_command(CLI::App& app) {
               "Unit of float depth (.npy, TIFF, EXR): m or mm");
   cmd->add_option("--range8", o->range8, "Working range near,far in mm of an 8-bit depth PNG (255 = near)")
       ->default_str((std::ostringstream{} << C{}.depth.range8.near_mm << "," << C{}.depth.range8.far_mm).str());
-  o->overrides.push_back([o](C& c) {
+  o->overrides.push_back([o = o.get()](C& c) {
     if (!o->range8.empty()) c.depth.range8 = parse_range(o->range8);
   });
   config_flag(cmd, f, "--reference-depth", [](C& c) -> auto& { return c.height_map.reference_depth_mm; },
@@ -266,7 +266,7 @@ void add_grasp_command(CLI::App& app) {
                   "Edge threshold: height step between neighbours that separates segments, mm, or auto\n"
                   "(derived from the frame's noise, at least 2 mm)")
       ->default_str("auto");
-  o->overrides.push_back([o](C& c) {
+  o->overrides.push_back([o = o.get()](C& c) {
     if (!o->tau.empty()) c.segmentation.edge_threshold_mm = pipeline::parse_auto(o->tau, "--tau");
   });
   config_flag(cmd, f, "--min-area", [](C& c) -> auto& { return c.segmentation.min_area_px; },
@@ -277,7 +277,7 @@ void add_grasp_command(CLI::App& app) {
                   "Unit of --sigma: px, mm (at the working pitch) or contact_width (a share of the gripper's\n"
                   "contact region along the closing direction: the two-finger opening, the pad diameter)")
       ->capture_default_str();
-  o->overrides.push_back([o, opt = cmd->get_option("--sigma-unit")](C& c) {
+  o->overrides.push_back([o = o.get(), opt = cmd->get_option("--sigma-unit")](C& c) {
     if (opt->count() > 0) c.graspability.gaussian_sigma_unit = parse_sigma_unit(o->sigma_unit);
   });
   config_flag(cmd, f, "--contact-share", [](C& c) -> auto& { return c.graspability.contact_min_share; },
