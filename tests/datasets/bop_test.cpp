@@ -11,6 +11,9 @@
 #include "fge/core/json.h"
 #include "fge/datasets/dataset.h"
 #include "fge/datasets/generate.h"
+#include "fge/datasets/parts.h"
+#include "fge/datasets/pile.h"
+#include "fge/raycast_sensor/sensor.h"
 
 namespace fge::datasets {
 namespace {
@@ -123,6 +126,68 @@ TEST(BopGtInfo, NearestSurfaceWins) {
       const float expected = covers(x, y, 0, 0, 280, 10) ? 280.0f : covers(x, y, 0, 0, 300, 20) ? 300.0f : 0.0f;
       ASSERT_NEAR(depth(x, y), expected, 1e-3) << x << "," << y;
     }
+}
+
+// A known occlusion through the real sensor: a 40 x 40 x 8 mm box on the floor under the bin's
+// camera, and a 40 x 20 x 2 mm plate over its +y half, `gap` mm above its top. The box's
+// visib_fract from the rendered depth (what the dataset writer stores) is the share of its
+// silhouette the plate does not hide when the plate is more than 15 mm nearer the camera, and
+// all of it when the plate is within the tolerance.
+double rendered_visib_fract(double gap_mm, GtAnnotation* out = nullptr, sensor::Frame* frame_out = nullptr) {
+  const BinConfig bin;
+  const std::vector<Part> models = {make_part(PartSpec{.kind = "box", .dimensions = {{"x", 40}, {"y", 40}, {"z", 8}}}),
+                                    make_part(PartSpec{.kind = "box", .dimensions = {{"x", 40}, {"y", 20}, {"z", 2}}})};
+  Pile pile;
+  PlacedPart box, plate;
+  box.model = 0;
+  box.pose.translation() = Eigen::Vector3f(0, 0, 4);
+  plate.model = 1;
+  plate.pose.translation() = Eigen::Vector3f(0, 10, float(8 + gap_mm + 1));
+  pile.parts = {box, plate};
+  const sensor::SensorConfig sensor_config;
+  const sensor::Frame frame = sensor::render(make_scene(bin, models, pile), sensor_config, 7);
+  Image<float> measured(frame.camera.width, frame.camera.height, 0.0f);
+  for (int y = 0; y < frame.camera.height; ++y)
+    for (int x = 0; x < frame.camera.width; ++x)
+      if (frame.valid(x, y)) measured(x, y) = frame.depth_mm(x, y);
+  const Eigen::Isometry3d box_to_camera = frame.camera_pose.inverse() * box.pose.cast<double>();
+  const GtAnnotation a = calc_gt_annotation(models[0].mesh, box_to_camera, frame.camera, measured);
+  if (out) *out = a;
+  if (frame_out) *frame_out = frame;
+  return a.info.visib_fract;
+}
+
+TEST(BopGtInfo, RenderedOcclusionBeyondTheToleranceHidesThePart) {
+  GtAnnotation a;
+  sensor::Frame frame;
+  // The camera looks straight down on the box's centre, so the plate's edge at y = 0 projects onto
+  // the box's middle: half of the box is hidden.
+  EXPECT_NEAR(rendered_visib_fract(30, &a, &frame), 0.5, 0.03);
+  int box_seen = 0, plate_over_box = 0;
+  for (int y = 0; y < frame.camera.height; ++y)
+    for (int x = 0; x < frame.camera.width; ++x) {
+      if (!a.mask(x, y)) continue;
+      // The sensor's instance map agrees pixel by pixel: where its ray met the box the box is
+      // visible, where it met the plate (with a depth) it is not.
+      if (frame.instance_id(x, y) == 1) {
+        ++box_seen;
+        EXPECT_EQ(a.mask_visib(x, y), 255) << x << "," << y;
+      }
+      if (frame.instance_id(x, y) == 2 && frame.valid(x, y)) {
+        ++plate_over_box;
+        EXPECT_EQ(a.mask_visib(x, y), 0) << x << "," << y;
+      }
+    }
+  EXPECT_GT(box_seen, 1000);
+  EXPECT_GT(plate_over_box, 1000);
+}
+
+TEST(BopGtInfo, RenderedOcclusionWithinTheToleranceCountsAsVisible) {
+  // The plate's top 10 mm above the box's: within BOP's 15 mm, so nothing is hidden (bop19), which
+  // is why a pile of parts a few mm thick shows visib_fract near 1 unless it is several layers deep.
+  EXPECT_GT(rendered_visib_fract(8), 0.99);
+  // 16 mm apart (plate top 18 mm above the box's top): hidden again.
+  EXPECT_LT(rendered_visib_fract(16), 0.55);
 }
 
 cv::Mat read_mask(const fs::path& p) {
