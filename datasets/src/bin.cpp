@@ -97,8 +97,8 @@ nlohmann::json to_json(const BinConfig& b) {
           {"compartments_y", b.compartments_y},         {"divider_thickness_mm", b.divider_thickness_mm}};
 }
 
-BinConfig bin_from_json(const nlohmann::json& j, const std::string& source, const std::string& path) {
-  BinConfig b;
+BinConfig bin_from_json(const nlohmann::json& j, const std::string& source, const std::string& path, const BinConfig& base) {
+  BinConfig b = base;
   json::ObjectReader r(j, source, path);
   r.read("inner_length_mm", b.inner_length_mm)
       .read("inner_width_mm", b.inner_width_mm)

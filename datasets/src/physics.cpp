@@ -127,7 +127,6 @@ PhysicsWorld::PhysicsWorld(const BinConfig& bin, const PhysicsConfig& physics, c
 
   // The bin: static boxes, thickened outwards and downwards so fast parts cannot tunnel through;
   // the inner surfaces stay where the rendered bin has them.
-  bin_shape_ = std::make_unique<btCompoundShape>(false);
   const double floor = std::max(bin_.floor_thickness_mm, 20.0), wall = std::max(bin_.wall_thickness_mm, 10.0);
   const double L = bin_.inner_length_mm, W = bin_.inner_width_mm, H = bin_.wall_height_mm;
   std::vector<BinBox> boxes = {
@@ -139,20 +138,22 @@ PhysicsWorld::PhysicsWorld(const BinConfig& bin, const PhysicsConfig& physics, c
   };
   const std::vector<BinBox> rendered = bin_boxes(bin_);
   boxes.insert(boxes.end(), rendered.begin() + 5, rendered.end());  // the dividers, as rendered
+  // One static body per box: a part then meets only the boxes near it, each as a convex box
+  // (a single compound of all boxes paired every part with the whole bin, compound to compound).
   for (const auto& box : boxes) {
     auto shape = std::make_unique<btBoxShape>(to_bullet(box.half_extents));
-    btTransform at = btTransform::getIdentity();
-    at.setOrigin(to_bullet(box.centre));
-    bin_shape_->addChildShape(at, shape.get());
+    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
+    info.m_startWorldTransform.setIdentity();
+    info.m_startWorldTransform.setOrigin(to_bullet(box.centre));
+    info.m_friction = btScalar(physics_.friction);
+    info.m_restitution = btScalar(physics_.restitution);
+    auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex2(kBinTag);
+    body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+    world_->addRigidBody(body.get());
     bin_pieces_.push_back(std::move(shape));
+    bin_bodies_.push_back(std::move(body));
   }
-  btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, bin_shape_.get());
-  info.m_friction = btScalar(physics_.friction);
-  info.m_restitution = btScalar(physics_.restitution);
-  bin_body_ = std::make_unique<btRigidBody>(info);
-  bin_body_->setUserIndex2(kBinTag);
-  bin_body_->setCollisionFlags(bin_body_->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
-  world_->addRigidBody(bin_body_.get());
 }
 
 PhysicsWorld::~PhysicsWorld() {
@@ -258,29 +259,40 @@ void PhysicsWorld::step(int steps) {
   }
 }
 
-bool PhysicsWorld::quiet() const {
-  const btScalar linear_limit = btScalar(physics_.settle_linear_mm_s * kBulletUnitsPerMm);
-  const btScalar angular_limit = btScalar(physics_.settle_angular_rad_s);
-  for (const Slot& s : slots_) {
-    if (!s.body || s.body->getActivationState() == ISLAND_SLEEPING) continue;
-    if (s.body->getLinearVelocity().length() > linear_limit || s.body->getAngularVelocity().length() > angular_limit)
-      return false;
-  }
-  return true;
-}
-
 PhysicsWorld::SettleResult PhysicsWorld::settle(int max_steps) {
   if (max_steps < 0) max_steps = physics_.max_steps;
   SettleResult result;
-  int quiet_steps = 0;
+  // The net motion of every part over a window of settle_steps steps: its displacement and its
+  // rotation angle between the window's first and last pose, over the window's duration.
+  const double window_s = physics_.settle_steps * physics_.time_step_s;
+  const double move_limit = physics_.settle_linear_mm_s * window_s * kBulletUnitsPerMm;
+  const double turn_limit = physics_.settle_angular_rad_s * window_s;
+  // A part below the bottom of the floor has left the bin for good (over a wall or through the
+  // floor) and no longer counts: waiting for it would only time its fall.
+  const btScalar gone_z = btScalar(-std::max(bin_.floor_thickness_mm, 20.0) * kBulletUnitsPerMm);
+  auto poses = [&] {
+    std::vector<btTransform> out;
+    for (const Slot& s : slots_)
+      if (s.body) out.push_back(s.body->getWorldTransform());
+    return out;
+  };
+  std::vector<btTransform> start = poses();
   while (result.steps < max_steps) {
-    step();
-    ++result.steps;
-    quiet_steps = quiet() ? quiet_steps + 1 : 0;
-    if (quiet_steps >= physics_.settle_steps) {
+    const int n = std::min(physics_.settle_steps, max_steps - result.steps);
+    step(n);
+    result.steps += n;
+    std::vector<btTransform> end = poses();
+    bool still = n == physics_.settle_steps;
+    for (std::size_t i = 0; still && i < end.size(); ++i) {
+      if (end[i].getOrigin().z() < gone_z) continue;
+      if ((end[i].getOrigin() - start[i].getOrigin()).length() > move_limit) still = false;
+      else if (end[i].getRotation().angleShortestPath(start[i].getRotation()) > turn_limit) still = false;
+    }
+    if (still) {
       result.settled = true;
       break;
     }
+    start = std::move(end);
   }
   return result;
 }

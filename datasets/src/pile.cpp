@@ -365,7 +365,7 @@ nlohmann::json to_json(const PileConfig& pile) {
 PileConfig pile_from_json(const nlohmann::json& j, const std::string& source, const std::string& path) {
   PileConfig pile;
   json::ObjectReader r(j, source, path);
-  if (const auto* v = r.find("bin")) pile.bin = bin_from_json(*v, source, r.path("bin"));
+  if (const auto* v = r.find("bin")) pile.bin = bin_from_json(*v, source, r.path("bin"), pile.bin);
   if (const auto* v = r.find("parts")) {
     if (!v->is_array()) throw Error(r.where("parts"), "must be an array of parts");
     pile.parts.clear();

@@ -88,6 +88,24 @@ TEST(GenerateScene, RendersThePileWithGroundTruth) {
   EXPECT_TRUE(again.frame.instance_id == g.frame.instance_id);
 }
 
+// The default configuration (what `fge gen` and `fge demo` pile) is a real pile, issue 8's goal:
+// at least a third of the parts rest on other parts and the median visib_fract (BOP bop19) is at
+// most 0.85. One scene here; the medians over more scenes are in datasets/README.md.
+TEST(Dataset, DefaultConfigurationIsADeepPile) {
+  const fs::path dir = fs::temp_directory_path() / ("fge_default_pile_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  DatasetConfig config;
+  config.sensor.threads = 1;
+  WriteOptions options;
+  options.threads = 1;
+  const WriteSummary summary = write_dataset(config, 1, dir.string(), options);
+  fs::remove_all(dir);
+  EXPECT_EQ(summary.parts, config.pile.count);
+  EXPECT_GE(summary.median_resting_on_parts, 1.0 / 3.0);
+  EXPECT_LE(summary.median_visib_fract, 0.85);
+  EXPECT_GE(summary.median_layers_at_centre, 2.0);
+}
+
 TEST(Dataset, WriteThenReadBack) {
   TempDir tmp;
   const DatasetConfig config = tiny_config();

@@ -76,6 +76,45 @@ TEST(PhysicsWorld, RestingBoxWeighsMTimesG) {
   EXPECT_LT(world.linear_speed_mm_s(h), physics.settle_linear_mm_s);
 }
 
+// At rest means no net motion over a window of settle_steps steps (a part's displacement and
+// rotation over the window, divided by its duration, below the settle speeds): a box lying still
+// settles in the first window, one sliding on a frictionless floor faster than
+// settle_linear_mm_s never does, one sliding slower settles.
+TEST(PhysicsWorld, SettleJudgesNetMotionOverAWindow) {
+  PhysicsConfig physics;
+  physics.friction = 0;
+  physics.rolling_friction_mm = 0;
+  physics.linear_damping = 0;
+  auto sliding = [&](double speed_mm_s, int max_steps) {
+    PhysicsWorld world(BinConfig{}, physics, {box_part(20, 12, 8)});
+    const int h = world.add_part(0, at(-40, 0, 4));
+    world.body(h).setLinearVelocity(btVector3(btScalar(speed_mm_s * kBulletUnitsPerMm), 0, 0));
+    return world.settle(max_steps);
+  };
+  const auto still = sliding(0, 1000);
+  EXPECT_TRUE(still.settled);
+  EXPECT_EQ(still.steps, physics.settle_steps);
+  const auto fast = sliding(3 * physics.settle_linear_mm_s, 10 * physics.settle_steps);
+  EXPECT_FALSE(fast.settled);
+  EXPECT_EQ(fast.steps, 10 * physics.settle_steps);
+  const auto slow = sliding(0.3 * physics.settle_linear_mm_s, 1000);
+  EXPECT_TRUE(slow.settled);
+  EXPECT_EQ(slow.steps, physics.settle_steps);
+}
+
+// A part that left the bin (here dropped outside its walls: there is nothing below) falls for
+// ever; once it is below the bin's floor it no longer holds up the settling of those inside.
+TEST(PhysicsWorld, SettleDoesNotWaitForAPartThatLeftTheBin) {
+  const BinConfig bin;
+  PhysicsWorld world(bin, PhysicsConfig{}, {box_part(20, 12, 8)});
+  world.add_part(0, at(0, 0, 4));
+  const int out = world.add_part(0, at(bin.inner_length_mm / 2 + 40, 0, 10));
+  const auto result = world.settle(2000);
+  EXPECT_TRUE(result.settled);
+  EXPECT_LT(result.steps, 200);
+  EXPECT_LT(world.pose(out).translation().z(), -20);
+}
+
 TEST(PhysicsWorld, FreeFallFollowsGravityInMm) {
   PhysicsConfig physics;
   physics.linear_damping = 0;
@@ -108,7 +147,7 @@ TEST(PhysicsWorld, HandlesAddRemoveAndPartOf) {
   EXPECT_THROW(world.add_part(2, at(0, 0, 10)), Error);
   EXPECT_EQ(world.add_part(0, at(0, -30, 10)), 3);  // handles are never reused
   EXPECT_EQ(world.part_of(world.body(c)), c);
-  EXPECT_EQ(world.part_of(world.bin_body()), std::nullopt);
+  for (const auto& bin : world.bin_bodies()) EXPECT_EQ(world.part_of(*bin), std::nullopt);
   // A body the judge adds is not a part.
   btSphereShape sphere(1);
   btRigidBody finger(btRigidBody::btRigidBodyConstructionInfo(0, nullptr, &sphere));

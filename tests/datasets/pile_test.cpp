@@ -114,6 +114,11 @@ TEST(Pile, ConfigFromJsonValidates) {
   EXPECT_EQ(ok.parts.size(), 2u);
   EXPECT_EQ(ok.parts[1].weight, 2.0);
   EXPECT_EQ(ok.bin.inner_length_mm, 100.0);
+  // A "bin" object changes only the keys it names: the rest are the default parts box's.
+  EXPECT_EQ(ok.bin.inner_width_mm, kPartsBox.inner_width_mm);
+  EXPECT_EQ(ok.bin.wall_height_mm, kPartsBox.wall_height_mm);
+  EXPECT_EQ(PileConfig{}.bin.inner_length_mm, kPartsBox.inner_length_mm);
+  EXPECT_EQ(pile_from_json(nlohmann::json::object(), "config").bin.inner_width_mm, kPartsBox.inner_width_mm);
   EXPECT_EQ(ok.physics.max_steps, 50);
   const auto round_trip = pile_from_json(to_json(ok), "again");
   EXPECT_EQ(to_json(round_trip), to_json(ok));
@@ -168,12 +173,20 @@ TEST(Pile, NewFamiliesPileWithoutBlowingUp) {
     EXPECT_TRUE(pile.settled) << label;
     EXPECT_EQ(pile.parts.size(), 12u) << label << ": fell out " << pile.fell_out;
     for (const auto& part : pile.parts) {
-      EXPECT_LT(part.linear_speed_mm_s, config.physics.settle_linear_mm_s) << label;
-      EXPECT_LT(part.angular_speed_rad_s, config.physics.settle_angular_rad_s) << label;
       EXPECT_TRUE(part_inside_bin(config.bin, models[part.model], part.pose)) << label;
       EXPECT_TRUE(part.pose.linear().isUnitary(1e-4f)) << label;
     }
     EXPECT_LT(deepest_part_overlap_mm(config, models, pile), 0.5) << label;
+    // At rest: the pile put into a fresh world and simulated again stays where it is (a thin
+    // strip or wire may still jitter in its contacts, so its instantaneous speed is not the test).
+    const Pile again = resettle_pile(config.bin, config.physics, models, pile.parts, {});
+    EXPECT_TRUE(again.settled) << label;
+    ASSERT_EQ(again.parts.size(), pile.parts.size()) << label;
+    for (std::size_t i = 0; i < pile.parts.size(); ++i) {
+      EXPECT_LT((again.parts[i].pose.translation() - pile.parts[i].pose.translation()).norm(), 1.0f) << label << " " << i;
+      EXPECT_LT(Eigen::AngleAxisf(again.parts[i].pose.linear().transpose() * pile.parts[i].pose.linear()).angle(), 0.1f)
+          << label << " " << i;
+    }
   }
 }
 

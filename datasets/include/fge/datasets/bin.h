@@ -13,6 +13,7 @@
 
 namespace fge::datasets {
 
+// A tote. (The default pile, pile.h, fills a smaller, deeper-filled parts box of its own.)
 struct BinConfig {
   double inner_length_mm = 160.0;  // along x
   double inner_width_mm = 120.0;   // along y
@@ -58,6 +59,8 @@ bool inside_bin(const BinConfig& bin, const Eigen::Vector3d& p, double height_ab
 nlohmann::json to_json(const BinConfig& bin);
 // Strict (fge/core/json.h): unknown keys and wrong types are errors naming `source` (the file) and
 // the key under `path` (the object's key path in it). The same holds for every *_from_json below.
-BinConfig bin_from_json(const nlohmann::json& j, const std::string& source, const std::string& path = "");
+// Missing keys keep the values of `base`.
+BinConfig bin_from_json(const nlohmann::json& j, const std::string& source, const std::string& path = "",
+                        const BinConfig& base = {});
 
 }  // namespace fge::datasets

@@ -40,9 +40,9 @@ struct PhysicsConfig {
   double time_step_s = 1.0 / 480.0;  // 240 Hz lets thin parts jitter and settle later
   int solver_iterations = 10;        // Bullet's sequential-impulse iterations per step
   int max_steps = 2000;              // per drop wave / per settle call
-  int settle_steps = 20;             // consecutive quiet steps that count as "at rest"
-  double settle_linear_mm_s = 10.0;
-  double settle_angular_rad_s = 0.5;
+  int settle_steps = 20;             // the at-rest window (settle()): no net motion for this many steps
+  double settle_linear_mm_s = 10.0;  // net speed (displacement over the window / its duration)
+  double settle_angular_rad_s = 0.5; // net turning rate (rotation angle over the window / its duration)
   double gravity_mm_s2 = 9810.0;
   double friction = 0.6;
   // Resistance to rolling (Bullet's rolling friction, a lever arm): without it cylinders and
@@ -100,14 +100,17 @@ class PhysicsWorld {
 
   // Steps the world `steps` times by config().time_step_s (no sub-steps).
   void step(int steps = 1);
-  // Every live part is asleep or below the settle speeds.
-  bool quiet() const;
   struct SettleResult {
-    bool settled = false;  // quiet for config().settle_steps consecutive steps
+    bool settled = false;  // a window of settle_steps steps without net motion
     int steps = 0;         // steps taken
   };
-  // Steps until the parts have been quiet for settle_steps consecutive steps (the quiet-step
-  // rule), or max_steps (default config().max_steps) have passed.
+  // Steps in windows of config().settle_steps steps until one passes without net motion (the
+  // at-rest rule): every part's displacement over the window, divided by its duration, is at most
+  // settle_linear_mm_s, and its rotation angle over it at most settle_angular_rad_s times the
+  // duration. Net motion, not the instantaneous velocity: a part at rest that only jitters in its
+  // contacts (thin wire, a washer on its edge) does not hold the pile up, one that slides or rolls
+  // does. Parts below the bottom of the floor have left the bin and do not count. Stops after
+  // max_steps (default config().max_steps).
   SettleResult settle(int max_steps = -1);
   long long steps_taken() const { return steps_taken_; }
 
@@ -115,7 +118,8 @@ class PhysicsWorld {
   const btDiscreteDynamicsWorld& world() const { return *world_; }
   btRigidBody& body(int handle);
   const btRigidBody& body(int handle) const;
-  btRigidBody& bin_body() { return *bin_body_; }
+  // The bin's static bodies: the floor first, then the walls and dividers (bin_boxes order).
+  const std::vector<std::unique_ptr<btRigidBody>>& bin_bodies() const { return bin_bodies_; }
   const BinConfig& bin() const { return bin_; }
   const PhysicsConfig& config() const { return physics_; }
 
@@ -137,8 +141,7 @@ class PhysicsWorld {
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
   std::unique_ptr<btDiscreteDynamicsWorld> world_;
   std::vector<std::unique_ptr<btCollisionShape>> bin_pieces_;
-  std::unique_ptr<btCompoundShape> bin_shape_;
-  std::unique_ptr<btRigidBody> bin_body_;
+  std::vector<std::unique_ptr<btRigidBody>> bin_bodies_;
   std::vector<Slot> slots_;
   long long steps_taken_ = 0;
 };

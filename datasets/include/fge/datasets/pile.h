@@ -18,13 +18,19 @@
 
 namespace fge::datasets {
 
+// The default parts box: 80 x 60 mm inside, 50 mm deep. Chosen by measurement (issue 8): 50 parts
+// of the default mix pile three layers deep in it, about three quarters of them resting on other
+// parts, median visib_fract about 0.77 (datasets/README.md "Default pile"). The 160 x 120 mm tote
+// would need some 250 of these 10-30 mm parts for the same depth.
+inline constexpr BinConfig kPartsBox{.inner_length_mm = 80.0, .inner_width_mm = 60.0, .wall_height_mm = 50.0};
+
 struct PileConfig {
-  BinConfig bin;
+  BinConfig bin = kPartsBox;  // a "bin" object in JSON changes only the keys it names
   // The default is a real pile (issue 8): five kinds, the paper's Fig. 9 spring among them, several
   // layers deep in the default bin.
   std::vector<PartSpec> parts = {PartSpec{.kind = "nut"}, PartSpec{.kind = "washer"}, PartSpec{.kind = "bolt"},
                                  PartSpec{.kind = "l_bracket"}, PartSpec{.kind = "spring"}};  // the mix (by weight)
-  int count = 40;                 // parts wanted in the bin (in the compartment)
+  int count = 50;                 // parts wanted in the bin (in the compartment)
   int compartment = 0;            // which compartment of the bin to fill (bin_region); 0 = the whole
                                   // inside when the bin has no dividers
   double drop_height_mm = 20.0;   // lowest drop position above the bin's rim
@@ -75,7 +81,7 @@ Pile pile_parts(const PileConfig& config, const std::vector<Part>& models, std::
 
 // A pile after parts were taken out (a bin-clearing trial's pick): the parts of `parts` whose
 // indices are not in `removed` are put into a fresh world at their poses, at rest, and stepped
-// until the quiet-step rule holds again (at most physics.max_steps). Returns them in their order
+// until the at-rest rule of PhysicsWorld::settle holds again (at most physics.max_steps). Returns them in their order
 // (model and drop_index kept) with their new poses; parts that end outside the bin are dropped
 // and counted in fell_out. Deterministic in its inputs. Throws fge::Error for a bad index.
 Pile resettle_pile(const BinConfig& bin, const PhysicsConfig& physics, const std::vector<Part>& models,
