@@ -1,6 +1,7 @@
-// Scene generation split into its stages, for piles of 30, 100 and 300 parts of the default part
-// mix (pile.h) in the default bin, everything on one thread, reported as scenes per second (CPU
-// time of the one thread):
+// Scene generation split into its stages, for piles of the default part mix (pile.h), everything
+// on one thread, reported as scenes per second (CPU time of the one thread). Arguments: the part
+// count and the bin: 0 = the default parts box (80 x 60 mm; 30 and 50 parts), 1 = the 160 x 120 mm
+// tote (100, 200 and 300 parts: they do not fit into the parts box):
 //   BM_Pile/N         physics only: dropping and settling the pile (pile_parts);
 //   BM_Render/N       the structured-light render of a pile made once (sensor::render, 640 x 480);
 //   BM_WriteScene/N   one whole scene written by write_dataset (pile + render + ground truth +
@@ -8,6 +9,8 @@
 // Each iteration is a new scene (index or seed), so the rates average over different piles.
 
 #include <filesystem>
+#include <map>
+#include <utility>
 #include <string>
 #include <unistd.h>
 
@@ -22,8 +25,9 @@ namespace {
 
 using fge::datasets::DatasetConfig;
 
-DatasetConfig config_of(int count) {
+DatasetConfig config_of(int count, int bin) {
   DatasetConfig config;
+  if (bin == 1) config.pile.bin = fge::datasets::BinConfig{};
   config.pile.count = count;
   config.sensor.threads = 1;
   return config;
@@ -42,7 +46,10 @@ void report(benchmark::State& state, long long parts, long long steps, double la
 
 void run_piles(benchmark::State& state, const DatasetConfig& config) {
   const auto models = fge::datasets::make_models(config);
-  int scene = 0;
+  // Every iteration of every repetition piles the next scene, so the median over repetitions is
+  // over different piles.
+  static std::map<std::pair<long, long>, int> next_scene;
+  int& scene = next_scene[{state.range(0), state.range(1)}];
   long long parts = 0, steps = 0;
   double layers = 0, resting = 0;
   for (auto _ : state) {
@@ -56,11 +63,19 @@ void run_piles(benchmark::State& state, const DatasetConfig& config) {
   report(state, parts, steps, layers, resting);
 }
 
-void BM_Pile(benchmark::State& state) { run_piles(state, config_of(static_cast<int>(state.range(0)))); }
-BENCHMARK(BM_Pile)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
+void sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"parts", "tote"});
+  for (const int n : {30, 50}) b->Args({n, 0});
+  for (const int n : {100, 200, 300}) b->Args({n, 1});
+}
+
+void BM_Pile(benchmark::State& state) {
+  run_piles(state, config_of(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
+}
+BENCHMARK(BM_Pile)->Apply(sizes)->Unit(benchmark::kMillisecond);
 
 void BM_Render(benchmark::State& state) {
-  const DatasetConfig config = config_of(static_cast<int>(state.range(0)));
+  const DatasetConfig config = config_of(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const auto models = fge::datasets::make_models(config);
   fge::datasets::GenerateOptions options;
   options.render = false;
@@ -74,10 +89,10 @@ void BM_Render(benchmark::State& state) {
   }
   report(state, static_cast<long long>(piled.pile.parts.size()), 0);
 }
-BENCHMARK(BM_Render)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Render)->Apply(sizes)->Unit(benchmark::kMillisecond);
 
 void BM_WriteScene(benchmark::State& state) {
-  DatasetConfig config = config_of(static_cast<int>(state.range(0)));
+  DatasetConfig config = config_of(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const std::string dir =
       (std::filesystem::temp_directory_path() / ("fge_bench_write_" + std::to_string(::getpid()))).string();
   fge::datasets::WriteOptions options;
@@ -93,7 +108,7 @@ void BM_WriteScene(benchmark::State& state) {
   std::filesystem::remove_all(dir);
   report(state, parts, steps);
 }
-BENCHMARK(BM_WriteScene)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WriteScene)->Apply(sizes)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
