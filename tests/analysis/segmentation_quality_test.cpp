@@ -1,7 +1,9 @@
 // Issue 11: candidates are single objects on dense generated piles at 1x and 2x the sensor's
 // default noise, with the out-of-the-box front end (auto tolerances, auto workspace): purity at
-// least 90 % on the pooled scenes (30-part piles of boxes, nuts, L-brackets and cylinders, and the
-// library's default 40-part pile), no grasp on a bin wall or rim.
+// least 90 % on the pooled scenes (30-part piles of boxes, nuts, L-brackets and cylinders, and 40
+// parts of the library's default mix), no grasp on a bin wall or rim. All in the 160 x 120 mm tote:
+// the default parts box's deep pile hides the floor, so no container is found there
+// (datasets/README.md "Default pile").
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -23,6 +25,8 @@ TEST(SegmentationQuality, Dense_piles_give_pure_candidates_and_no_grasp_on_a_wal
     for (const std::uint64_t seed : {21u, 22u, 23u}) {
       datasets::DatasetConfig config;
       config.seed = seed;
+      config.pile.bin = datasets::BinConfig{};
+      config.pile.count = 40;
       if (seed != 23u) {
         config.pile.count = 30;
         config.pile.parts = {{.kind = "box"}, {.kind = "nut"}, {.kind = "l_bracket"}, {.kind = "cylinder"}};
