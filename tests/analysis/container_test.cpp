@@ -14,6 +14,9 @@ namespace {
 datasets::GeneratedScene pile(std::uint64_t seed, int count) {
   datasets::DatasetConfig config;
   config.seed = seed;
+  // The 160 x 120 mm tote: in the default 80 x 60 mm parts box no container is found (known limit,
+  // datasets/README.md "Default pile").
+  config.pile.bin = datasets::BinConfig{};
   config.pile.count = count;
   config.pile.parts = {{.kind = "box"}, {.kind = "nut"}, {.kind = "l_bracket"}};
   return datasets::generate_scene(config, 0);
@@ -46,7 +49,7 @@ TEST(Container, Found_in_generated_bins_with_candidates_and_grasps_only_inside) 
     EXPECT_NEAR(r.container.floor.offset, 350.0, 2.0);
     // The inside lies within the bin's inner rectangle at rim height, and covers most of it at floor height.
     const datasets::BinImageRegion bin =
-        datasets::bin_image_region(datasets::DatasetConfig{}.pile.bin, f.camera, f.camera_pose);
+        datasets::bin_image_region(datasets::BinConfig{}, f.camera, f.camera_pose);
     int inside = 0, outside_rim = 0, floor_covered = 0;
     for (int y = 0; y < f.camera.height; ++y)
       for (int x = 0; x < f.camera.width; ++x) {
