@@ -59,8 +59,8 @@ void BM_FrontEndFixed(benchmark::State& state) {
 }
 BENCHMARK(BM_FrontEndFixed)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
-void BM_FrontEndAuto(benchmark::State& state) {
-  const sensor::Frame& f = timing_scene().frame;
+// The front end's results and scratch, reused frame after frame.
+struct FrontEndBuffers {
   pipeline::PipelineConfig config;
   pipeline::HeightMap map;
   pipeline::HeightMapScratch hs;
@@ -69,6 +69,12 @@ void BM_FrontEndAuto(benchmark::State& state) {
   pipeline::Container container;
   pipeline::ContainerScratch cs;
   Image<std::uint8_t> inside;
+};
+
+void BM_FrontEndAuto(benchmark::State& state) {
+  const sensor::Frame& f = timing_scene().frame;
+  FrontEndBuffers b;
+  auto& [config, map, hs, noise, ns, container, cs, inside] = b;
   const Image<std::uint8_t> whole_frame;
   pipeline::Segmentation seg;
   pipeline::SegmentationScratch ss;
@@ -94,15 +100,7 @@ BENCHMARK(BM_FrontEndAuto)->Unit(benchmark::kMicrosecond)->UseRealTime();
 // The new front end's stages one by one, on the same frame (what BM_FrontEndAuto adds up):
 // the noise estimate (patch fits), the container search on its patches, the inside region, and
 // heights from the fitted floor plane.
-struct FrontEndStages {
-  pipeline::PipelineConfig config;
-  pipeline::HeightMap map;
-  pipeline::HeightMapScratch hs;
-  pipeline::NoiseEstimate noise;
-  pipeline::NoiseScratch ns;
-  pipeline::Container container;
-  pipeline::ContainerScratch cs;
-  Image<std::uint8_t> inside;
+struct FrontEndStages : FrontEndBuffers {
   double sigma = 0;
   FrontEndStages() {
     const sensor::Frame& f = timing_scene().frame;
