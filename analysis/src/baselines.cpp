@@ -51,8 +51,10 @@ class FrontEnd {
   FrontEnd(const pipeline::GripperDescription& gripper, const pipeline::PipelineConfig& config)
       : gripper_(gripper), config_(config) {
     pipeline::validate(config_);
-    // The symmetry period the pipeline would use (stored by build_gripper_model).
-    period_ = pipeline::build_gripper_model(gripper_, 1.0, 1).description.period_rad;
+    // The symmetry period the pipeline would use (stored by build_gripper_model); the model's
+    // pitch does not matter for the period, the collision rule or d.
+    model_ = pipeline::build_gripper_model(gripper_, 1.0, 1);
+    period_ = model_.description.period_rad;
   }
 
   void run(const PlannerInput& in) {
@@ -65,7 +67,8 @@ class FrontEnd {
                       segmentation_scratch_);
   }
 
-  // The pipeline's pose at (x, y, theta) on candidate `c` (pipeline.cpp rank_grasps, graspability.cpp d_eff).
+  // The pipeline's pose at (x, y, theta) on candidate `c`: its Z_s (pipeline::grasp_depth) and
+  // d_eff (pipeline::depth_below_surface), as rank_grasps and the evaluator take them.
   pipeline::Grasp grasp_at(int x, int y, double theta, int c, const PlannerInput& in) const {
     const pipeline::Candidate& cand = segmentation_.candidates.at(c);
     pipeline::Grasp g;
@@ -76,12 +79,10 @@ class FrontEnd {
     // The baselines have no contact mask at their arbitrary angle: their contact region is the
     // grasp pixel itself (a pixel of the candidate).
     static const kernels::Mask one_pixel(1, 1, 1);
-    pipeline::GraspDepth z = pipeline::grasp_depth(*in.depth_mm, map_, cand, one_pixel, x, y);
+    pipeline::GraspDepth z = pipeline::grasp_depth(*in.depth_mm, map_, cand, model_, one_pixel, x, y);
     g.depth_mm = z.depth_mm;
     g.depth_source = std::move(z.source);
-    double d = gripper_.depth_mm;
-    const double clearance = config_.graspability.floor_clearance_mm;
-    if (clearance >= 0) d = std::clamp(cand.surface_height_mm - clearance, 0.0, d);
+    const double d = pipeline::depth_below_surface(cand, model_, config_.graspability);
     g.depth_below_surface_mm = d;
     g.pose = pipeline::grasp_pose(x, y, theta, g.depth_mm, d, in.camera, {});
     return g;
@@ -94,6 +95,7 @@ class FrontEnd {
  private:
   pipeline::GripperDescription gripper_;
   pipeline::PipelineConfig config_;
+  pipeline::GripperModel model_;
   double period_ = std::numbers::pi;
   double pitch_ = 0;
   pipeline::HeightMap map_;

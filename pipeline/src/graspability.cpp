@@ -325,6 +325,12 @@ bool counts_collision(const GripperModel& gripper) {
   return gripper.has_collision() && gripper.description.target != TargetFunction::vacuum;
 }
 
+double depth_below_surface(const Candidate& c, const GripperModel& gripper, const GraspabilityConfig& config) {
+  const double d = gripper.description.depth_mm;
+  if (config.floor_clearance_mm < 0) return d;
+  return std::clamp(c.surface_height_mm - config.floor_clearance_mm, 0.0, d);
+}
+
 CandidateSearch candidate_search(const Candidate& c, const GripperModel& gripper, Size image_size,
                                  const GraspabilityConfig& config) {
   const Rect image{0, 0, image_size.width, image_size.height};
@@ -333,9 +339,7 @@ CandidateSearch candidate_search(const Candidate& c, const GripperModel& gripper
   s.roi = intersect({c.bounds.x - r, c.bounds.y - r, c.bounds.width + 2 * r, c.bounds.height + 2 * r}, image);
   s.window = intersect({s.roi.x - r, s.roi.y - r, s.roi.width + 2 * r, s.roi.height + 2 * r}, image);
   s.surface_height_mm = c.surface_height_mm;
-  double d = gripper.description.depth_mm;
-  if (config.floor_clearance_mm >= 0) d = std::clamp(c.surface_height_mm - config.floor_clearance_mm, 0.0, d);
-  s.depth_below_surface_mm = d;
+  s.depth_below_surface_mm = depth_below_surface(c, gripper, config);
   s.counts_collision = pipeline::counts_collision(gripper);
   s.contact_threshold = contact_thresholds(config, gripper, c.area_px);
   return s;

@@ -84,7 +84,8 @@ Image<std::uint8_t> load_workspace_mask(const std::string& path) {
 }
 
 GraspDepth grasp_depth(const Image<float>& depth_mm, const HeightMap& map, const Candidate& candidate,
-                       const kernels::Mask& contact, int x, int y) {
+                       const GripperModel& gripper, const kernels::Mask& contact, int x, int y) {
+  if (counts_collision(gripper)) return {map.model.depth_at(x, y, candidate.surface_height_mm), "surface height"};
   const float h = static_cast<float>(candidate.surface_height_mm);  // as threshold_contact compares
   const float top = static_cast<float>(candidate.top_height_mm);
   const int ax = contact.width() / 2, ay = contact.height() / 2;
@@ -112,7 +113,7 @@ std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, co
     g.orientation = c.orientation;
     g.theta = c.theta;
     g.candidate = c.candidate;
-    GraspDepth z = grasp_depth(depth_mm, map, segmentation.candidates.at(c.candidate),
+    GraspDepth z = grasp_depth(depth_mm, map, segmentation.candidates.at(c.candidate), gripper,
                                gripper.contact.at(c.orientation), c.x, c.y);
     g.depth_mm = z.depth_mm;
     g.depth_source = std::move(z.source);

@@ -106,6 +106,10 @@ TEST(Planners, Highest_takes_the_top_and_closes_across_the_bar) {
   EXPECT_LT(std::min(d, std::numbers::pi - d), 0.05);
   // The pipeline's depth rule: d_eff = clamp(h - 2 mm, 0, d), h = the segment's lowest height (6 mm).
   EXPECT_NEAR(out.grasp->depth_below_surface_mm, 4.0, 0.3);
+  // And fge's fingertip level (pipeline::grasp_depth): h - d_eff, 2 mm above the floor, not d_eff
+  // below the top it grasps at (14 mm up, which left the tips 10 mm up).
+  EXPECT_EQ(out.grasp->depth_source, "surface height");
+  EXPECT_NEAR(out.grasp->depth_mm + out.grasp->depth_below_surface_mm, s.floor_depth_mm - 2.0, 0.3);
 }
 
 TEST(Planners, Random_is_a_pixel_of_a_candidate_and_follows_its_key) {

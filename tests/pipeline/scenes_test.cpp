@@ -93,7 +93,8 @@ TEST_P(OneBox, Two_finger_grasps_the_centre_across_the_short_side) {
 
 INSTANTIATE_TEST_SUITE_P(Angles, OneBox, ::testing::Values(0, 2, 3, 4, 7));
 
-TEST(Scenes, Grasp_depth_ignores_what_stands_above_the_candidates_top) {
+TEST(Scenes, Pad_grasp_depth_ignores_what_stands_above_the_candidates_top) {
+  // A pad's Z_s is the face under it (a two-finger gripper's is the surface height h, below).
   // A 24 x 24 px plateau 20 mm up (depth 330 mm) on a floor at 350 mm, with a 2 x 3 px speck of
   // near-range junk (150 mm: a real sensor's outliers, the ARC frame has them) on it. The speck
   // is its own tiny region, not a candidate; the plateau is. Six of the nine contact pixels of a
@@ -112,23 +113,24 @@ TEST(Scenes, Grasp_depth_ignores_what_stands_above_the_candidates_top) {
   const Candidate& plateau = seg.candidates.front();
   EXPECT_NEAR(plateau.surface_height_mm, 20.0, 1e-4);
   EXPECT_NEAR(plateau.top_height_mm, 20.0 + seg.edge_threshold_mm, 1e-4);
+  const GripperModel pad = build_gripper_model(vacuum(), 0.6, 1);
   const kernels::Mask contact(3, 3, 1);
-  const GraspDepth z = grasp_depth(depth, map, plateau, contact, 31, 31);
+  const GraspDepth z = grasp_depth(depth, map, plateau, pad, contact, 31, 31);
   EXPECT_EQ(z.source, "contact region");
   EXPECT_FLOAT_EQ(z.depth_mm, 330.0);
   // Only junk under the mask: no contact pixel of the candidate, so its fitted surface.
   const kernels::Mask one(1, 1, 1);
-  const GraspDepth speck = grasp_depth(depth, map, plateau, one, 31, 30);
+  const GraspDepth speck = grasp_depth(depth, map, plateau, pad, one, 31, 30);
   EXPECT_EQ(speck.source, "surface fit");
   EXPECT_NEAR(speck.depth_mm, 330.0, 1e-3);
 }
 
-TEST(Scenes, Two_finger_grasp_depth_is_the_contact_regions_not_the_floor_seen_through_a_hole) {
+TEST(Scenes, Two_finger_grasp_depth_is_the_surface_height_not_the_floor_seen_through_a_hole) {
   // A square frame (a nut seen from above): 30 x 30 mm outside, 6 mm walls, 8 mm high, an
   // 18 x 18 mm hole in the middle. The fingers (40 mm opening) close across it; the tie rule puts
   // the gap's centre at the centroid, over the hole, where the sensor sees the floor (350 mm).
-  // The pose starts from the frame's top (342 mm), the depth of what lies in the contact region,
-  // and goes d_eff = h - floor clearance = 6 mm below it: the fingertips end 2 mm above the floor.
+  // The pose starts from the frame's top (342 mm), the depth of its surface height h = 8 mm, and
+  // goes d_eff = h - floor clearance = 6 mm below it: the fingertips end 2 mm above the floor.
   // Taking the depth of the gap's centre pixel would put them 6 mm into the floor.
   const SyntheticScene s = small_scene({{Kind::box, 0, -12, 30, 6, 8, 0, 0},
                                         {Kind::box, 0, 12, 30, 6, 8, 0, 0},
@@ -147,7 +149,7 @@ TEST(Scenes, Two_finger_grasp_depth_is_the_contact_regions_not_the_floor_seen_th
   EXPECT_LT(r.height_map.height(g.x, g.y), 1.0f) << "the gap's centre should look at the floor";
   EXPECT_NEAR(g.depth_below_surface_mm, 6.0, 1e-9);
   EXPECT_NEAR(g.depth_mm, 342.0, 0.05) << g.depth_source;
-  EXPECT_EQ(g.depth_source, "contact region");
+  EXPECT_EQ(g.depth_source, "surface height");
   EXPECT_NEAR(g.pose.world_mm.z(), 348.0, 0.05);
   EXPECT_NEAR(g.pose.sensor_mm.x(), 0.0, 0.6);
   EXPECT_NEAR(g.pose.sensor_mm.y(), 0.0, 0.6);
@@ -155,6 +157,33 @@ TEST(Scenes, Two_finger_grasp_depth_is_the_contact_regions_not_the_floor_seen_th
   for (const Grasp& other : r.grasps) {
     const double checked = r.segmentation.candidates.at(other.candidate).surface_height_mm - other.depth_below_surface_mm;
     EXPECT_LE(other.pose.world_mm.z(), 350.0 - checked + 1e-3) << "rank " << other.rank;
+  }
+}
+
+TEST(Scenes, Two_finger_tips_reach_the_cleared_level_under_a_thin_part_leaning_through_the_gap) {
+  // A 1 mm strip leaning on something, as the sensor sees it: a ramp 10 mm wide rising from 1.8 mm
+  // to 7 mm over 40 mm. Its candidate's surface height h is its lowest point (about 1.8 mm), so
+  // d_eff = clamp(h - 2, 0, 8) = 0 and the collision counts cleared the finger footprints down to
+  // h. The fingertips go there, at h - d_eff: below the strip's underside (1 mm under the ramp's
+  // surface) wherever the fingers close on it. Starting from the contact region's median depth
+  // (the rule before) left them at the ramp's height at the grasp, about 4.4 mm up, above the strip
+  // itself: the judge's "the fingers closed on nothing" on 28 of 30 strips and hooks.
+  const double phi = 0.3;
+  const SyntheticScene s = small_scene({{Kind::wedge, 2, -3, 40, 10, 1.8, 7.0, phi}});
+  const PipelineResult r = run(s, two_finger());
+  ASSERT_EQ(r.segmentation.candidates.size(), 1u);
+  ASSERT_FALSE(r.grasps.empty());
+  const Candidate& strip = r.segmentation.candidates.front();
+  ASSERT_NEAR(strip.surface_height_mm, 1.8, 0.3);
+  for (const Grasp& g : r.grasps) {
+    EXPECT_NEAR(g.depth_below_surface_mm, 0.0, 1e-12);
+    EXPECT_EQ(g.depth_source, "surface height");
+    const double tips = s.floor_depth_mm - g.pose.world_mm.z();  // fingertip height above the floor
+    EXPECT_NEAR(tips, strip.surface_height_mm - g.depth_below_surface_mm, 0.01) << "rank " << g.rank;
+    // The ramp's surface under the grasp point, from the scene's geometry.
+    const double surface = s.objects.front().surface_height(g.pose.sensor_mm.x(), g.pose.sensor_mm.y());
+    ASSERT_GT(surface, 0.0) << "the grasp is over the ramp";
+    EXPECT_LT(tips, surface - 1.0) << "rank " << g.rank << ": the tips must pass below a 1 mm strip's underside";
   }
 }
 

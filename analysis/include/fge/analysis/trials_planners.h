@@ -12,8 +12,9 @@
 //            which writes {out}/grasps.json in fge's own schema (the file `fge grasp` writes)
 //
 // The baselines use the pipeline's own front end (height map, segmentation, the K candidates)
-// and its depth rule (Z_s from the pixel, else from the candidate's fitted surface;
-// d_eff = clamp(h - floor_clearance, 0, d)), so only where and how they grasp differs from fge.
+// and its depth rule (pipeline::grasp_depth with the grasp pixel as the contact region:
+// fingertips at h - d_eff, a pad on the face; d_eff = pipeline::depth_below_surface), so only
+// where and how they grasp differs from fge.
 
 #include <cstdint>
 #include <memory>

@@ -100,6 +100,11 @@ struct CandidateSearch {
 };
 // Whether C is counted at all: a multi-finger gripper with a collision region (a vacuum target never is).
 bool counts_collision(const GripperModel& gripper);
+// d_eff of eq. 9 on candidate `c`: the gripper's d, clamped so the fingers stop
+// config.floor_clearance_mm above the reference plane: clamp(h - floor_clearance_mm, 0, d)
+// (no clamp when the clearance is negative). The collision counts look down to h - d_eff, and the
+// fingertips go there (grasp_depth). The one derivation: the evaluator and the baselines use it.
+double depth_below_surface(const Candidate& c, const GripperModel& gripper, const GraspabilityConfig& config);
 CandidateSearch candidate_search(const Candidate& c, const GripperModel& gripper, Size image_size,
                                  const GraspabilityConfig& config);
 // Why a candidate is not evaluated (a vacuum pad on a face not flat or tilted too far), or "".

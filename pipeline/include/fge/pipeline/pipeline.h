@@ -48,7 +48,7 @@ struct Grasp {
   double theta = 0.0;
   int candidate = 0;
   double depth_mm = 0.0;        // Z_s (grasp_depth)
-  std::string depth_source;     // "contact region" or "surface fit" (grasp_depth)
+  std::string depth_source;     // "surface height", "contact region" or "surface fit" (grasp_depth)
   double depth_below_surface_mm = 0.0;  // d_eff of eq. 2
   GraspPose pose;
 };
@@ -114,25 +114,30 @@ class GraspPlanner {
   std::unique_ptr<State> state_;
 };
 
-// Z_s of eq. 15, the depth the pose starts from. ALGORITHM.md says "depth at the peak"; for a
-// two-finger gripper the peak is the centre of the gap, which looks through a nut's hole or past
-// a thin part at the floor, and the fingers, d_eff deeper, would go into it. So Z_s is the depth
-// of what the contact region touches: the median measured depth of the pixels of `contact` (a
-// contact mask H_t^i, anchored at its centre pixel) placed at (x, y) that are contact pixels of
-// the candidate's threshold (W_t = 1, eq. 8: measured and at least its surface height h) and
-// no higher than the candidate's top (Candidate::top_height_mm): what stands higher -- another
-// object, or a real sensor's junk specks of near-range pixels, hundreds of mm "up" -- is not the
-// surface the pose starts from (on the ARC frame such specks took Z_s to 318.7 mm where the
-// candidate lay at 608 mm). Each such pixel lies at or above h, so the fingertips, d_eff below
-// Z_s, stay at or above h - d_eff, the level the collision counts cleared. For a pad this is the
-// face under the pad. When no pixel qualifies (a 1 x 1 mask on a pixel below h), the candidate's
-// fitted surface at (x, y).
+// Z_s of eq. 15, the depth the pose starts from; the pose puts the fingertips (or the pad) d_eff
+// deeper along the optical axis. ALGORITHM.md says "depth at the peak" and "d below the surface".
+// - A gripper whose collision counts are taken (counts_collision: two- and three-finger): the
+//   depth of the candidate's surface height h (eq. 8) at (x, y), from the height map's reference
+//   (source "surface height"), so the fingertips end at height h - d_eff: the level down to which
+//   the collision counts (W_c = W >= h - d_eff, eq. 9) cleared the finger footprints, and no lower.
+//   The peak pixel itself is the centre of the gap, which looks through a nut's hole or past a thin
+//   part at the floor (d_eff below it is in the floor); the median of the contact region's pixels
+//   (the rule before) lies above h wherever the part slopes or stands above its lowest point, which
+//   left the fingertips over a 1 mm strip or wire leaning through the gap ("closed on nothing").
+// - A pad (no collision counts, d = 0): the face under it, the median measured depth of the pixels
+//   of `contact` (a contact mask H_t^i, anchored at its centre pixel) placed at (x, y) that are
+//   contact pixels of the candidate's threshold (W_t = 1, eq. 8: measured and at least h) and no
+//   higher than the candidate's top (Candidate::top_height_mm): what stands higher -- another
+//   object, or a real sensor's junk specks of near-range pixels, hundreds of mm "up" -- is not the
+//   face (on the ARC frame such specks took Z_s to 318.7 mm where the candidate lay at 608 mm)
+//   (source "contact region"). When no pixel qualifies (a 1 x 1 mask on a pixel below h), the
+//   candidate's fitted surface at (x, y) (source "surface fit").
 struct GraspDepth {
   double depth_mm = 0.0;
-  std::string source;  // "contact region" or "surface fit"
+  std::string source;  // "surface height", "contact region" or "surface fit"
 };
 GraspDepth grasp_depth(const Image<float>& depth_mm, const HeightMap& map, const Candidate& candidate,
-                       const kernels::Mask& contact, int x, int y);
+                       const GripperModel& gripper, const kernels::Mask& contact, int x, int y);
 
 // Ranks candidate peaks into grasps with poses (best score first; ties: lower candidate id).
 std::vector<Grasp> rank_grasps(const std::vector<CandidateGrasp>& candidates, const Segmentation& segmentation,
