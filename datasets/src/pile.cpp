@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <nlohmann/json.hpp>
@@ -69,23 +70,39 @@ struct LivePart {
   int drop_index;
 };
 
+// A part falling faster than this is still on its way down from an earlier batch.
+constexpr double kFallingMmS = 100.0;
+
+bool falling(const PhysicsWorld& world, int handle) {
+  return world.body(handle).getLinearVelocity().z() < btScalar(-kFallingMmS * kBulletUnitsPerMm);
+}
+
 // Adds `to_drop` parts above the bin: each at a random pose from its own stream, its centre at a
 // random point of the region (kept one radius from the walls where the region allows), as low as
-// it can start: its bounding sphere clear of the rim (or of the highest part already in the bin),
-// raised over every sphere dropped before it in this batch until the two do not overlap.
+// it can start: its bounding sphere above the drop level (the rim, or the top of the highest part
+// in the bin that is not falling, plus the drop height) and clear of the spheres of the parts
+// dropped before it in this batch and of the parts still falling from earlier batches.
+// The level ignores falling parts: measured from the highest live part, as it was, each batch
+// started above the previous one while that was still in the air, and the heights compounded
+// (300 parts in the tote: the fifth batch fell from 1.9 m, hit the pile at 6 m/s, threw parts out
+// of the bin and took 2308 steps to settle).
 void drop_batch(const PileConfig& config, const DropPlan& plan, int to_drop, PhysicsWorld& world,
                 std::vector<LivePart>& live, int& next_drop, std::uint64_t scene_key) {
-  double floor_z = config.bin.wall_height_mm;
-  for (const auto& l : live)
-    floor_z = std::max(floor_z, double(world.pose(l.handle).translation().z()) + plan.radius[world.model_of(l.handle)]);
-  floor_z += config.drop_height_mm;
-  double total_weight = 0;
-  for (const auto& spec : config.parts) total_weight += spec.weight;
   struct Sphere {
     Eigen::Vector3d centre;
     double radius;
   };
   std::vector<Sphere> spheres;
+  double level = config.bin.wall_height_mm;
+  for (const auto& l : live) {
+    const Eigen::Vector3d centre = world.pose(l.handle).translation().cast<double>();
+    const double radius = plan.radius[world.model_of(l.handle)];
+    if (falling(world, l.handle)) spheres.push_back({centre, radius});
+    else level = std::max(level, centre.z() + radius);
+  }
+  level += config.drop_height_mm;
+  double total_weight = 0;
+  for (const auto& spec : config.parts) total_weight += spec.weight;
   constexpr double kGapMm = 0.5;
   for (int j = 0; j < to_drop; ++j) {
     const int drop_index = next_drop++;
@@ -95,18 +112,26 @@ void drop_batch(const PileConfig& config, const DropPlan& plan, int to_drop, Phy
     const double r = plan.radius[model];
     const BinRegion& g = plan.region;
     const double mx = std::min(r, g.length() / 2), my = std::min(r, g.width() / 2);
-    Eigen::Vector3d c(rng.uniform(g.x0 + mx, g.x1 - mx), rng.uniform(g.y0 + my, g.y1 - my), floor_z + r);
-    for (bool moved = true; moved;) {
-      moved = false;
+    Eigen::Vector3d c(rng.uniform(g.x0 + mx, g.x1 - mx), rng.uniform(g.y0 + my, g.y1 - my), level + r);
+    // The lowest free height: the level itself or the top of one of the spheres above which it
+    // would overlap another (the highest of those tops clears them all, so one always does).
+    auto lift = [&](const Sphere& s) {  // how far above s the centre must be; 0 = no overlap in xy
+      const double need = r + s.radius + kGapMm, dxy2 = (c.head<2>() - s.centre.head<2>()).squaredNorm();
+      return dxy2 >= need * need ? 0.0 : std::sqrt(need * need - dxy2);
+    };
+    auto clears = [&](double z) {
+      for (const auto& s : spheres)
+        // (The tolerance: a height on top of a sphere may round to just inside it.)
+        if (std::abs(z - s.centre.z()) < lift(s) - 1e-6) return false;
+      return true;
+    };
+    if (!clears(c.z())) {
+      double best = std::numeric_limits<double>::infinity();
       for (const auto& s : spheres) {
-        const double need = r + s.radius + kGapMm, dxy2 = (c.head<2>() - s.centre.head<2>()).squaredNorm();
-        if (dxy2 >= need * need) continue;
-        const double lift = std::sqrt(need * need - dxy2);
-        // (The tolerance: after a lift the difference may round to just below `lift`.)
-        if (std::abs(c.z() - s.centre.z()) >= lift - 1e-6) continue;
-        c.z() = s.centre.z() + lift;
-        moved = true;
+        const double h = lift(s), z = s.centre.z() + h;
+        if (h > 0 && z >= c.z() && z < best && clears(z)) best = z;
       }
+      c.z() = best;
     }
     spheres.push_back({c, r});
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

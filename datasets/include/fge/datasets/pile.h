@@ -72,9 +72,10 @@ struct Pile {
 // Piles `config.count` parts of `models` (chosen by config.parts[i].weight, model i built from
 // config.parts[i]) into the bin. `scene_key` is derive_key(dataset seed, scene index).
 // Drop schedule: batches of about one layer of the region (its area over the mix's mean footprint)
-// are dropped from just above the rim or the pile, each part from a random pose, as low as its
-// bounding sphere clears those dropped before it; a batch falls (drop height plus two of the
-// largest parts, plus 50 ms) before the next is dropped, then the pile settles; parts that ended
+// are dropped from just above the rim or the pile (the highest part that is not falling), each part
+// from a random pose, as low as its bounding sphere clears those dropped before it and the parts
+// still falling; a batch falls (drop height plus two of the largest parts, plus 50 ms) before the
+// next is dropped, then the pile settles; parts that ended
 // outside the region are replaced in up to max_drop_waves waves. Throws fge::Error when the region
 // is narrower than a part or when the count's bounding boxes would overfill it below the rim.
 Pile pile_parts(const PileConfig& config, const std::vector<Part>& models, std::uint64_t scene_key);
