@@ -62,6 +62,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 # SHA-256 of dataset files (libssl-dev): libcrypto only.
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+# Dataset PNGs (libpng-dev): written with libpng directly to choose the row filter (dataset.cpp).
+find_package(PNG REQUIRED)
 
 # SuiteSparse on Debian 12 ships no CMake package: find CHOLMOD by hand.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
