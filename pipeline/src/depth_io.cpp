@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <span>
 #include <utility>
 #include <vector>
@@ -45,8 +46,11 @@ double unit_to_mm(const std::string& unit, const std::string& path) {
   throw Error(path, "float depth unit must be \"m\" or \"mm\", not \"" + unit + "\"");
 }
 
+// A depth in mm as stored, or 0 (no measurement) for NaN, 0, negatives and what no float holds:
+// a float32 depth in metres near FLT_MAX is finite as a double in mm but infinite as a float
+// (found by the depth_npy fuzz target; DepthIo.A_depth_beyond_float_range_is_no_measurement).
 float sanitize(double depth_mm) {
-  return (std::isfinite(depth_mm) && depth_mm > 0.0) ? static_cast<float>(depth_mm) : 0.0f;
+  return (depth_mm > 0.0 && depth_mm <= std::numeric_limits<float>::max()) ? static_cast<float>(depth_mm) : 0.0f;
 }
 
 // The .npy header is a Python dict literal, e.g. {'descr': '<f4', 'fortran_order': False,
@@ -74,9 +78,12 @@ std::string npy_descr(const std::string& header, const std::string& path) {
   return header.substr(p + 1, close - p - 1);
 }
 
-bool npy_fortran_order(const std::string& header) {
+// True or False as written; anything else is a corrupt header.
+bool npy_fortran_order(const std::string& header, const std::string& path) {
   const std::size_t p = npy_value(header, "fortran_order");
-  return p != std::string::npos && header.compare(p, 4, "True") == 0;
+  if (p != std::string::npos && header.compare(p, 4, "True") == 0) return true;
+  if (p != std::string::npos && header.compare(p, 5, "False") == 0) return false;
+  throw Error(path, ".npy header has no fortran_order True or False");
 }
 
 // (rows, cols) of a 2-D shape such as (480, 640) or (480, 640,).
@@ -124,7 +131,7 @@ Image<float> read_npy(const std::string& path, double float_to_mm, double uint16
   if (offset + header_len > bytes.size()) throw Error(path, "truncated .npy header");
   const std::string header(bytes.data() + offset, header_len);
   const std::string descr = npy_descr(header, path);
-  if (npy_fortran_order(header)) throw Error(path, "Fortran-ordered .npy arrays are not supported; save with C order");
+  if (npy_fortran_order(header, path)) throw Error(path, "Fortran-ordered .npy arrays are not supported; save with C order");
   const auto [rows, cols] = npy_shape(header, path);
   std::size_t item = 0;
   if (descr == "<f4") item = 4;

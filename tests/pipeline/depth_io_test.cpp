@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -95,6 +96,24 @@ TEST(DepthIo, Reads_npy_float_in_metres_or_millimetres_and_uint16) {
   EXPECT_FLOAT_EQ(load_depth(p16.string(), camera(2, 1, 0.1), {})(0, 0), 350.0f);
 }
 
+TEST(DepthIo, A_depth_beyond_float_range_is_no_measurement) {
+  // Metres near FLT_MAX are finite doubles in mm but no float: they load as 0, never as infinity
+  // (a depth_npy fuzz input; the loader used to return +inf for them). The same for float64.
+  const float f[3] = {std::numeric_limits<float>::max(), 0.35f, 1e36f};
+  const auto p32 = scratch("huge.npy");
+  write_npy(p32, "<f4", 1, 3, f, sizeof f);
+  const Image<float> d = load_depth(p32.string(), camera(3, 1), {});
+  EXPECT_EQ(d(0, 0), 0.0f);
+  EXPECT_NEAR(d(1, 0), 350.0, 1e-3);
+  EXPECT_EQ(d(2, 0), 0.0f);
+  const double g[2] = {1e300, 0.36};
+  const auto p64 = scratch("huge64.npy");
+  write_npy(p64, "<f8", 1, 2, g, sizeof g);
+  const Image<float> e = load_depth(p64.string(), camera(2, 1), {});
+  EXPECT_EQ(e(0, 0), 0.0f);
+  EXPECT_NEAR(e(1, 0), 360.0, 1e-3);
+}
+
 TEST(DepthIo, Reads_float_exr) {
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // for writing the test file; load_depth sets it too
   cv::Mat m(3, 4, CV_32FC1, cv::Scalar(0.35));
@@ -164,6 +183,24 @@ TEST(DepthIo, Bad_files_give_one_clear_error_naming_the_file) {
   const auto colour = scratch("colour.png").string();
   cv::imwrite(colour, cv::Mat(6, 8, CV_8UC3, cv::Scalar(1, 2, 3)));
   expect_error_naming([&] { load_depth(colour, cam, {}); }, colour, "one channel");
+}
+
+// Found by fuzz_depth_npy: a header whose fortran_order is neither True nor False was read as
+// C order; it is a corrupt file.
+TEST(DepthIo, Npy_fortran_order_other_than_true_or_false_is_an_error_naming_the_file) {
+  for (const std::string order : {"<u2se", "", "1"}) {
+    std::string header = "{'descr': '<f4', 'fortran_order': " + order + ", 'shape': (1, 2), }";
+    while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+    header += '\n';
+    std::string file = std::string("\x93NUMPY\x01\x00", 8);
+    file += static_cast<char>(header.size() & 0xff);
+    file += static_cast<char>(header.size() >> 8);
+    const float mm[2] = {0.35f, 0.36f};
+    file += header + std::string(reinterpret_cast<const char*>(mm), sizeof mm);
+    const auto path = scratch("bad_order.npy");
+    std::ofstream(path, std::ios::binary) << file;
+    expect_error_naming([&] { load_depth(path.string(), camera(2, 1), {}); }, path.string(), "fortran_order");
+  }
 }
 
 // Found by fuzz_depth_npy: a shape too long for long long made std::stoll throw
