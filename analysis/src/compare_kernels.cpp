@@ -326,7 +326,7 @@ void check_raw_outputs(const PipelineResult& ref, const pipeline::PipelineConfig
     decide_from_counts(ref_contact, w.contact_threshold);
     if (collision) {
       pipeline::threshold_collision(ref.height_map, w.surface_height_mm - w.depth_below_surface_mm,
-                                    config.graspability.invalid_is_collision, w.window, collision_image);
+                                    config.graspability.invalid_is_collision, w.max_shadow_px, w.window, collision_image);
       ref_collision.counts.resize(gripper.orientations());
       naive_collision->count(collision_image.view(), w.roi, collision_border, ref_collision.counts);
       decide_from_counts(ref_collision, ones);

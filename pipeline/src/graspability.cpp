@@ -251,6 +251,8 @@ void validate(const GraspabilityConfig& c) {
   if (!(c.contact_min_share >= 0) || !(c.contact_min_share <= 1))
     throw Error("--contact-share", "must lie in [0, 1] (a share of the contact region), got " + fmt(c.contact_min_share));
   if (!std::isfinite(c.floor_clearance_mm)) throw Error("graspability.floor_clearance_mm", "must be finite");
+  if (!(c.max_shadow_mm >= 0) || !std::isfinite(c.max_shadow_mm))
+    throw Error("graspability.max_shadow_mm", "must be a length >= 0 mm (0 = every unmeasured pixel an obstacle)");
   if ((c.vacuum_max_plane_rms_mm && !(*c.vacuum_max_plane_rms_mm >= 0)) || !(c.vacuum_max_tilt_deg >= 0) ||
       !std::isfinite(c.vacuum_max_tilt_deg))
     throw Error("graspability.vacuum_*", "limits must be non-negative");
@@ -266,6 +268,7 @@ nlohmann::json to_json(const GraspabilityConfig& c) {
           {"gaussian_sigma_unit", to_string(c.gaussian_sigma_unit)},
           {"invalid_is_collision", c.invalid_is_collision},
           {"border_is_collision", c.border_is_collision},
+          {"max_shadow_mm", c.max_shadow_mm},
           {"floor_clearance_mm", c.floor_clearance_mm},
           {"tie_tolerance", c.tie_tolerance},
           {"contact_min_share", c.contact_min_share},
@@ -284,6 +287,7 @@ void from_json(const nlohmann::json& j, GraspabilityConfig& c, const std::string
               {{"px", SigmaUnit::px}, {"mm", SigmaUnit::mm}, {"contact_width", SigmaUnit::contact_width}})
       .read("invalid_is_collision", c.invalid_is_collision)
       .read("border_is_collision", c.border_is_collision)
+      .read("max_shadow_mm", c.max_shadow_mm)
       .read("floor_clearance_mm", c.floor_clearance_mm)
       .read("tie_tolerance", c.tie_tolerance)
       .read("contact_min_share", c.contact_min_share)
@@ -341,6 +345,7 @@ CandidateSearch candidate_search(const Candidate& c, const GripperModel& gripper
   s.surface_height_mm = c.surface_height_mm;
   s.depth_below_surface_mm = depth_below_surface(c, gripper, config);
   s.counts_collision = pipeline::counts_collision(gripper);
+  s.max_shadow_px = max_shadow_px(config, gripper.pitch_mm);
   s.contact_threshold = contact_thresholds(config, gripper, c.area_px);
   return s;
 }
@@ -366,15 +371,36 @@ void threshold_contact(const HeightMap& map, double h, Rect window, Image<std::u
   }
 }
 
-void threshold_collision(const HeightMap& map, double h_minus_d, bool invalid_is_collision, Rect window,
-                         Image<std::uint8_t>& collision) {
+int max_shadow_px(const GraspabilityConfig& c, double pitch_mm) {
+  if (!(c.max_shadow_mm > 0) || !(pitch_mm > 0)) return 0;
+  return static_cast<int>(std::min(std::floor(c.max_shadow_mm / pitch_mm), 1e9));
+}
+
+void threshold_collision(const HeightMap& map, double h_minus_d, bool invalid_is_collision, int max_shadow_px,
+                         Rect window, Image<std::uint8_t>& collision) {
   const float hf = static_cast<float>(h_minus_d);
   const std::uint8_t invalid = invalid_is_collision ? 1 : 0;
+  const int W = map.height.width();
   for (int y = window.y; y < window.bottom(); ++y) {
     const float* height = map.height.row(y);
     const std::uint8_t* valid = map.valid.row(y);
     std::uint8_t* dst = collision.row(y);
     for (int x = window.x; x < window.right(); ++x) dst[x] = valid[x] ? (height[x] >= hf ? 1 : 0) : invalid;
+    if (!invalid_is_collision || max_shadow_px <= 0) continue;
+    // Runs of unmeasured pixels that meet the window: obstacles up to their ends' straight line.
+    for (int x = window.x; x < window.right(); ++x) {
+      if (valid[x]) continue;
+      int x0 = x, x1 = x;  // the run [x0, x1], over the whole row
+      while (x0 > 0 && !valid[x0 - 1]) --x0;
+      while (x1 + 1 < W && !valid[x1 + 1]) ++x1;
+      const int last = std::min(x1, window.right() - 1);
+      if (x0 > 0 && x1 + 1 < W && x1 - x0 + 1 <= max_shadow_px) {
+        const float left = height[x0 - 1], right = height[x1 + 1];
+        const float step = (right - left) / static_cast<float>(x1 - x0 + 2);
+        for (int u = x; u <= last; ++u) dst[u] = left + step * static_cast<float>(u - x0 + 1) >= hf ? 1 : 0;
+      }
+      x = last;
+    }
   }
 }
 
@@ -439,8 +465,8 @@ void GraspabilityEvaluator::decide(Worker& w, const HeightMap& map, const Candid
   threshold_contact(map, s.surface_height_mm, s.window, w.contact_image);
   w.contact_kernel->decide(w.contact_image.view(), s.roi, 0, s.contact_threshold, w.contact);
   if (s.counts_collision) {
-    threshold_collision(map, s.surface_height_mm - s.depth_below_surface_mm, config_.invalid_is_collision, s.window,
-                        w.collision_image);
+    threshold_collision(map, s.surface_height_mm - s.depth_below_surface_mm, config_.invalid_is_collision,
+                        s.max_shadow_px, s.window, w.collision_image);
     w.collision_kernel->decide(w.collision_image.view(), s.roi, config_.border_is_collision ? 1 : 0,
                                collision_thresholds_, w.collide);
   }

@@ -267,7 +267,7 @@ TEST(Cli, Dump_maps_writes_the_counts_compare_kernels_checks) {
     naive_contact->count(contact.view(), s.roi, 0, t);
     ASSERT_TRUE(s.counts_collision);
     fge::pipeline::threshold_collision(ref.height_map, s.surface_height_mm - s.depth_below_surface_mm,
-                                       config.graspability.invalid_is_collision, s.window, collision);
+                                       config.graspability.invalid_is_collision, s.max_shadow_px, s.window, collision);
     naive_collision->count(collision.view(), s.roi, config.graspability.border_is_collision ? 1 : 0, c);
     const fs::path folder = maps / entry.at("folder").get<std::string>();
     for (const auto& [file, counts] : {std::pair{"T.npy", &t}, std::pair{"C.npy", &c}}) {
@@ -296,6 +296,19 @@ TEST(Cli, Dump_maps_writes_the_counts_compare_kernels_checks) {
   ASSERT_EQ(fge(input + " --out " + plain.string()).status, 0);
   EXPECT_EQ(nlohmann::json::parse(slurp(plain / "grasps.json")).at("grasps"), doc.at("grasps"));
   EXPECT_FALSE(fs::exists(plain / "maps.json"));
+}
+
+// A user's first command: the default deep pile (50 parts in the 80 x 60 x 50 mm parts box, seed
+// 1). A third of the bin's inside is projector shadow there; when every unmeasured pixel was an
+// obstacle at any height no finger fitted anywhere and the two-finger gripper had 0 grasps (the
+// judge picks parts at 4 of them; graspability.max_shadow_mm).
+TEST(Cli, Demo_default_pile_gives_two_finger_grasps) {
+  const fs::path out = scratch("demo_default");
+  fs::remove_all(out);
+  const Outcome r = fge("demo --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* gripper : {"two_finger", "vacuum"})
+    EXPECT_FALSE(nlohmann::json::parse(slurp(out / gripper / "grasps.json")).at("grasps").empty()) << gripper;
 }
 
 TEST(Cli, Demo_piles_renders_and_grasps_reproducibly) {

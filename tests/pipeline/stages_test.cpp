@@ -169,13 +169,51 @@ TEST(Thresholds, Contact_and_collision_follow_eq_8_9_and_the_invalid_rule) {
   EXPECT_EQ(contact(4, 0), 7);
   threshold_contact(map, 10.0, {0, 0, 5, 1}, contact);
   EXPECT_EQ(contact(4, 0), 0);  // invalid: never contact
-  threshold_collision(map, 6.0, true, {0, 0, 5, 1}, collision);
+  threshold_collision(map, 6.0, true, 0, {0, 0, 5, 1}, collision);
   EXPECT_EQ(collision(0, 0), 1);
   EXPECT_EQ(collision(2, 0), 1);  // W >= h - d
   EXPECT_EQ(collision(3, 0), 0);
   EXPECT_EQ(collision(4, 0), 1);  // invalid: collision by default
-  threshold_collision(map, 6.0, false, {0, 0, 5, 1}, collision);
+  threshold_collision(map, 6.0, false, 0, {0, 0, 5, 1}, collision);
   EXPECT_EQ(collision(4, 0), 0);
+}
+
+// graspability.max_shadow_mm: a row's run of unmeasured pixels between two measured ones is an
+// obstacle up to the straight line between their heights (a projector shadow's hidden surface lies
+// below it); longer runs, and runs that reach the left or right border, at any height.
+TEST(Thresholds, An_unmeasured_run_is_an_obstacle_up_to_the_line_between_its_ends) {
+  // Row 0: 20 | - - - | 0 (the line: 15, 10, 5) | 7 | - - | (border). Row 1: 30 | 8 unmeasured | 30.
+  HeightMap map = flat_map(10, 2, 0.0f);
+  const float row0[10] = {20, 0, 0, 0, 0, 7, 0, 0, 0, 0};
+  for (int x = 0; x < 10; ++x) map.height(x, 0) = row0[x];
+  for (int x : {1, 2, 3, 7, 8, 9}) map.valid(x, 0) = 0;
+  map.height(0, 1) = map.height(9, 1) = 30.0f;
+  for (int x = 1; x < 9; ++x) map.valid(x, 1) = 0;
+  Image<std::uint8_t> collision(10, 2, 7);
+  auto row = [&](int y) {
+    std::string s;
+    for (int x = 0; x < 10; ++x) s += static_cast<char>('0' + collision(x, y));
+    return s;
+  };
+  threshold_collision(map, 10.0, true, 8, {0, 0, 10, 2}, collision);
+  EXPECT_EQ(row(0), "1110000111");  // 15, 10 collide, 5 does not; the run at the border does
+  EXPECT_EQ(row(1), "1111111111");  // 8 px <= 8: the line at 30
+  threshold_collision(map, 10.0, true, 7, {0, 0, 10, 2}, collision);
+  EXPECT_EQ(row(1), "1111111111");  // 8 px > 7: at any height
+  map.height(0, 1) = map.height(9, 1) = 9.0f;
+  threshold_collision(map, 10.0, true, 8, {0, 0, 10, 2}, collision);
+  EXPECT_EQ(row(1), "0000000000");
+  threshold_collision(map, 10.0, true, 7, {0, 0, 10, 2}, collision);
+  EXPECT_EQ(row(1), "0111111110");
+  // A window that cuts the run: the run's ends lie outside it, pixels outside it stay as they were.
+  collision = Image<std::uint8_t>(10, 2, 7);
+  threshold_collision(map, 10.0, true, 8, {2, 0, 2, 1}, collision);
+  EXPECT_EQ(row(0), "7710777777");
+  // 0 px (max_shadow_mm 0), or invalid_is_collision false: the plain rule.
+  threshold_collision(map, 10.0, true, 0, {0, 0, 10, 1}, collision);
+  EXPECT_EQ(row(0), "1111000111");
+  threshold_collision(map, 10.0, false, 8, {0, 0, 10, 1}, collision);
+  EXPECT_EQ(row(0), "1000000000");
 }
 
 // eq. 12's g by its definition, in double: weights exp(-k^2 / (2 sigma^2)) for |k| <= ceil(3 sigma),

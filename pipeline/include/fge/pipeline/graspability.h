@@ -43,6 +43,16 @@ struct GraspabilityConfig {
   // What the gripper may not enter: pixels without a measurement, and outside the image.
   bool invalid_is_collision = true;
   bool border_is_collision = true;
+  // How high an unmeasured pixel's obstacle reaches (with invalid_is_collision). A run of
+  // unmeasured pixels along an image row, ended on both sides by measured pixels and at most
+  // max_shadow_mm long at the working pitch, is an obstacle up to the straight line between the
+  // heights of those two pixels: that is where a projector shadow's hidden surface lies below
+  // (the projector ray grazing the occluder's edge lands on the far end), for a sensor whose
+  // baseline runs along the image rows (rectified structured light and stereo); a hole inside a
+  // surface lies on it. Longer runs and runs reaching the image's left or right border are
+  // obstacles at any height. 0 = every unmeasured pixel an obstacle at any height (the rule
+  // before; in a deep pile, where a third of the inside is shadow, no finger fits anywhere).
+  double max_shadow_mm = 20.0;
   // The fingers stop this far above the reference plane (the bin floor) even when the gripper's
   // d would take them lower: d_eff = clamp(h - floor_clearance_mm, 0, d). Negative = no clamp.
   double floor_clearance_mm = 2.0;
@@ -96,6 +106,7 @@ struct CandidateSearch {
   double surface_height_mm = 0.0;      // h: W_t = W >= h (eq. 8)
   double depth_below_surface_mm = 0.0; // d_eff: W_c = W >= h - d_eff (eq. 9)
   bool counts_collision = false;       // C is counted (multi-finger gripper with a collision region)
+  int max_shadow_px = 0;               // max_shadow_mm at the model's pitch (threshold_collision)
   std::vector<std::int32_t> contact_threshold;  // t_i per orientation: contact_i = T_i >= t_i
 };
 // Whether C is counted at all: a multi-finger gripper with a collision region (a vacuum target never is).
@@ -142,10 +153,15 @@ struct CandidateGrasp {
 };
 
 // Thresholded scene regions for one candidate (eq. 8-9), over `window` only; other pixels of
-// the buffers are left as they were.
+// the buffers are left as they were. An unmeasured pixel collides when invalid_is_collision and
+// its row's run of unmeasured pixels is longer than max_shadow_px, reaches the image's left or
+// right border, or its straight line between the run's two measured ends is >= h - d at the pixel
+// (GraspabilityConfig::max_shadow_mm; max_shadow_px 0 = whenever invalid_is_collision).
 void threshold_contact(const HeightMap& map, double h, Rect window, Image<std::uint8_t>& contact);
-void threshold_collision(const HeightMap& map, double h_minus_d, bool invalid_is_collision, Rect window,
-                         Image<std::uint8_t>& collision);
+void threshold_collision(const HeightMap& map, double h_minus_d, bool invalid_is_collision, int max_shadow_px,
+                         Rect window, Image<std::uint8_t>& collision);
+// max_shadow_mm in pixels at `pitch_mm` (rounded down; 0 when max_shadow_mm is 0).
+int max_shadow_px(const GraspabilityConfig& c, double pitch_mm);
 
 // eq. 12 as the pipeline computes it (graspability_stages.h's GaussianSmoother): `binary` (0/1)
 // smoothed by a normalised Gaussian truncated at ceil(3 sigma), with zero padding outside it.
