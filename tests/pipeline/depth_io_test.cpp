@@ -35,17 +35,21 @@ CameraIntrinsics camera(int w, int h, double scale = 0.1) {
   return c;
 }
 
-void write_npy(const fs::path& path, const std::string& descr, int rows, int cols, const void* data, std::size_t bytes,
-               std::size_t truncate_to = SIZE_MAX) {
-  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ", " +
-                       std::to_string(cols) + "), }";
+// A version 1.0 .npy file: the magic, the header dict (padded as numpy pads it) and the payload.
+std::string npy_v1(std::string header, const std::string& payload) {
   while ((10 + header.size() + 1) % 64 != 0) header += ' ';
   header += '\n';
   std::string file = std::string("\x93NUMPY\x01\x00", 8);
   file += static_cast<char>(header.size() & 0xff);
   file += static_cast<char>(header.size() >> 8);
-  file += header;
-  file.append(static_cast<const char*>(data), bytes);
+  return file + header + payload;
+}
+
+void write_npy(const fs::path& path, const std::string& descr, int rows, int cols, const void* data, std::size_t bytes,
+               std::size_t truncate_to = SIZE_MAX) {
+  std::string file = npy_v1("{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + std::to_string(rows) +
+                                ", " + std::to_string(cols) + "), }",
+                            std::string(static_cast<const char*>(data), bytes));
   if (truncate_to < file.size()) file.resize(truncate_to);
   std::ofstream(path, std::ios::binary) << file;
 }
@@ -189,16 +193,10 @@ TEST(DepthIo, Bad_files_give_one_clear_error_naming_the_file) {
 // C order; it is a corrupt file.
 TEST(DepthIo, Npy_fortran_order_other_than_true_or_false_is_an_error_naming_the_file) {
   for (const std::string order : {"<u2se", "", "1"}) {
-    std::string header = "{'descr': '<f4', 'fortran_order': " + order + ", 'shape': (1, 2), }";
-    while ((10 + header.size() + 1) % 64 != 0) header += ' ';
-    header += '\n';
-    std::string file = std::string("\x93NUMPY\x01\x00", 8);
-    file += static_cast<char>(header.size() & 0xff);
-    file += static_cast<char>(header.size() >> 8);
     const float mm[2] = {0.35f, 0.36f};
-    file += header + std::string(reinterpret_cast<const char*>(mm), sizeof mm);
     const auto path = scratch("bad_order.npy");
-    std::ofstream(path, std::ios::binary) << file;
+    std::ofstream(path, std::ios::binary) << npy_v1("{'descr': '<f4', 'fortran_order': " + order + ", 'shape': (1, 2), }",
+                                                    std::string(reinterpret_cast<const char*>(mm), sizeof mm));
     expect_error_naming([&] { load_depth(path.string(), camera(2, 1), {}); }, path.string(), "fortran_order");
   }
 }
@@ -207,15 +205,9 @@ TEST(DepthIo, Npy_fortran_order_other_than_true_or_false_is_an_error_naming_the_
 // std::out_of_range (the CLI's "internal error", exit 3) instead of an fge::Error.
 TEST(DepthIo, Npy_shape_beyond_any_integer_is_an_error_naming_the_file) {
   for (const std::string shape : {"99999999999999999999, 2", "2, 123456789012345678901234567890"}) {
-    std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + shape + "), }";
-    while ((10 + header.size() + 1) % 64 != 0) header += ' ';
-    header += '\n';
-    std::string file = std::string("\x93NUMPY\x01\x00", 8);
-    file += static_cast<char>(header.size() & 0xff);
-    file += static_cast<char>(header.size() >> 8);
-    file += header + std::string(16, '\0');
     const auto path = scratch("huge_shape.npy");
-    std::ofstream(path, std::ios::binary) << file;
+    std::ofstream(path, std::ios::binary) << npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (" + shape + "), }",
+                                                    std::string(16, '\0'));
     expect_error_naming([&] { load_depth(path.string(), camera(2, 2), {}); }, path.string(), "unusable shape");
   }
 }
