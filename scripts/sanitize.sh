@@ -27,7 +27,8 @@ cmake --build "$build" -j2
 # differently in places (constant folding, libm calls), and a pile is chaotic: after a few hundred
 # steps the parts lie elsewhere. These four pass with gcc's trajectories and fail with clang's:
 #   Regress.FreshlyGeneratedDatasetAgreesWithTheGoldenFile  its golden file holds gcc's piles;
-#   Pile.PartsThatFallOutAreReplaced                         needs a seed where a part falls out;
+#   Pile.PartsThatFallOutAreReplaced                         needed a seed where a part falls out (it now
+#     tries 8 seeds, 5 of which lose a part with gcc; not yet re-run with clang, so still left out);
 #   Pile.NewFamiliesPileWithoutBlowingUp,
 #   ResettlePile.RemainingPartsComeToRestInsideTheBin        a part still turning at the end
 #     (0.96 rad/s against 0.5) on clang's trajectory: the settle rule does not guarantee rest on

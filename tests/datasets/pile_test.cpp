@@ -79,18 +79,24 @@ TEST(Pile, SameSeedSamePosesBitForBitWhateverThread) {
 }
 
 TEST(Pile, PartsThatFallOutAreReplaced) {
-  // Walls 2 mm high and a 40 mm drop: parts bounce over them, and later waves replace them.
+  // Walls 2 mm high and a 40 mm drop: parts bounce over them, and later waves replace them. Which
+  // piles lose a part follows each one's trajectory (a clang build's differs from gcc's), so the
+  // invariants hold for every pile of several seeds, and at least one of them must lose a part.
   PileConfig config = small_pile(6);
   config.bin.wall_height_mm = 2;
   config.drop_height_mm = 40;
   config.physics.max_drop_waves = 6;
   const auto models = models_of(config);
-  const Pile pile = pile_parts(config, models, derive_key(9, 1));
-  EXPECT_GT(pile.fell_out, 0) << "nothing fell out: the test no longer tests replacement";
-  EXPECT_GT(pile.dropped, config.count);
-  EXPECT_EQ(pile.dropped, static_cast<int>(pile.parts.size()) + pile.fell_out);
-  EXPECT_EQ(static_cast<int>(pile.parts.size()), config.count) << "the later waves did not make up the count";
-  for (const auto& part : pile.parts) EXPECT_TRUE(part_inside_bin(config.bin, models[part.model], part.pose));
+  int piles_with_a_fall = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const Pile pile = pile_parts(config, models, derive_key(9, seed));
+    piles_with_a_fall += pile.fell_out > 0;
+    EXPECT_EQ(pile.dropped, static_cast<int>(pile.parts.size()) + pile.fell_out) << "seed " << seed;
+    EXPECT_EQ(static_cast<int>(pile.parts.size()), config.count) << "seed " << seed << ": the count was not made up";
+    for (const auto& part : pile.parts)
+      EXPECT_TRUE(part_inside_bin(config.bin, models[part.model], part.pose)) << "seed " << seed;
+  }
+  EXPECT_GT(piles_with_a_fall, 0) << "nothing fell out of any pile: the test no longer tests replacement";
 }
 
 TEST(Pile, SceneHasBinThenPartsWithInstanceIds) {
