@@ -69,9 +69,11 @@ TEST(Container, Found_in_generated_bins_with_candidates_and_grasps_only_inside) 
           bin_pixels += r.segmentation.labels(x, y) == c.label && f.instance_id(x, y) == datasets::kBinInstanceId;
       EXPECT_LT(bin_pixels, c.area_px / 2) << "seed " << seed << " candidate " << c.id;
     }
-    for (const pipeline::Grasp& g : r.grasps)
-      if (f.instance_id(g.x, g.y) == datasets::kBinInstanceId)
+    for (const pipeline::Grasp& g : r.grasps) {
+      if (f.instance_id(g.x, g.y) == datasets::kBinInstanceId) {
         EXPECT_LT(world_height(f, g.x, g.y), 3.0) << "seed " << seed << ": grasp " << g.rank << " on a wall or rim";
+      }
+    }
   }
 }
 
