@@ -116,6 +116,15 @@ TEST(DepthIo, A_depth_beyond_float_range_is_no_measurement) {
   const Image<float> e = load_depth(p64.string(), camera(2, 1), {});
   EXPECT_EQ(e(0, 0), 0.0f);
   EXPECT_NEAR(e(1, 0), 360.0, 1e-3);
+  // The same through OpenCV's readers (a depth_tiff fuzz input found it there too).
+  cv::Mat m(1, 2, CV_32FC1);
+  m.at<float>(0, 0) = std::numeric_limits<float>::max();
+  m.at<float>(0, 1) = 0.37f;
+  const auto tif = scratch("huge.tiff").string();
+  ASSERT_TRUE(cv::imwrite(tif, m));
+  const Image<float> t = load_depth(tif, camera(2, 1), {});
+  EXPECT_EQ(t(0, 0), 0.0f);
+  EXPECT_NEAR(t(1, 0), 370.0, 1e-3);
 }
 
 TEST(DepthIo, Reads_float_exr) {
