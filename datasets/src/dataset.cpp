@@ -273,7 +273,7 @@ cv::Mat read_png16(const fs::path& path, const CameraIntrinsics& cam) {
   cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
   if (image.empty()) throw Error(path.string(), "unreadable or truncated PNG");
   if (image.type() != CV_16UC1) throw Error(path.string(), "expected a 16-bit single-channel PNG");
-  if (cam.width > 0 && (image.cols != cam.width || image.rows != cam.height))
+  if ((cam.width > 0 || cam.height > 0) && (image.cols != cam.width || image.rows != cam.height))
     throw Error(path.string(), "size " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                                    " differs from the camera's " + std::to_string(cam.width) + "x" +
                                    std::to_string(cam.height));

@@ -199,6 +199,12 @@ TEST(BopReader, MalformedDatasetIsAnErrorNamingTheFile) {
     write_json(r / "camera.json", {{"fx", 500}, {"fy", 500}, {"cx", 20}, {"cy", 15}, {"lens", 3}});
     return r / "camera.json";
   }, "lens");
+  // Found by fuzz_dataset_camera: a camera.json giving a height but no width was not checked
+  // against the frames, so Dataset::camera() claimed a size no frame had.
+  expect_named([&](const fs::path& r) {
+    write_json(r / "camera.json", {{"fx", 500}, {"fy", 500}, {"cx", 20}, {"cy", 15}, {"height", 116}});
+    return r / scene1 / "depth/000000.png";
+  }, "differs from the camera's 0x116");
   // Not a dataset at all, or several splits without one named.
   const fs::path empty = base / "empty";
   fs::create_directories(empty);
