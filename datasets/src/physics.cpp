@@ -188,7 +188,7 @@ int PhysicsWorld::add_part(int model_index, const Eigen::Isometry3d& pose_mm) {
   body->setCcdMotionThreshold(btScalar(model.thinnest_mm / 3 * kBulletUnitsPerMm));
   body->setCcdSweptSphereRadius(btScalar(model.thinnest_mm / 4 * kBulletUnitsPerMm));
   world_->addRigidBody(body.get());
-  slots_.push_back({std::move(body), model_index});
+  slots_.push_back({std::move(body), model_index, 0.0, 0.0});
   return handle;
 }
 
@@ -232,6 +232,10 @@ double PhysicsWorld::linear_speed_mm_s(int handle) const {
 
 double PhysicsWorld::angular_speed_rad_s(int handle) const { return slot(handle).body->getAngularVelocity().length(); }
 
+double PhysicsWorld::net_linear_speed_mm_s(int handle) const { return slot(handle).net_linear_mm_s; }
+
+double PhysicsWorld::net_angular_speed_rad_s(int handle) const { return slot(handle).net_angular_rad_s; }
+
 std::optional<int> PhysicsWorld::part_of(const btCollisionObject& object) const {
   if (object.getUserIndex2() != kPartTag) return std::nullopt;
   const int handle = object.getUserIndex();
@@ -264,16 +268,12 @@ PhysicsWorld::SettleResult PhysicsWorld::settle(int max_steps) {
   SettleResult result;
   // The net motion of every part over a window of settle_steps steps: its displacement and its
   // rotation angle between the window's first and last pose, over the window's duration.
-  const double window_s = physics_.settle_steps * physics_.time_step_s;
-  const double move_limit = physics_.settle_linear_mm_s * window_s * kBulletUnitsPerMm;
-  const double turn_limit = physics_.settle_angular_rad_s * window_s;
   // A part below the bottom of the floor has left the bin for good (over a wall or through the
   // floor) and no longer counts: waiting for it would only time its fall.
   const btScalar gone_z = btScalar(-std::max(bin_.floor_thickness_mm, 20.0) * kBulletUnitsPerMm);
   auto poses = [&] {
     std::vector<btTransform> out;
-    for (const Slot& s : slots_)
-      if (s.body) out.push_back(s.body->getWorldTransform());
+    for (const Slot& s : slots_) out.push_back(s.body ? s.body->getWorldTransform() : btTransform::getIdentity());
     return out;
   };
   std::vector<btTransform> start = poses();
@@ -281,12 +281,17 @@ PhysicsWorld::SettleResult PhysicsWorld::settle(int max_steps) {
     const int n = std::min(physics_.settle_steps, max_steps - result.steps);
     step(n);
     result.steps += n;
+    const double window_s = n * physics_.time_step_s;
     std::vector<btTransform> end = poses();
     bool still = n == physics_.settle_steps;
-    for (std::size_t i = 0; still && i < end.size(); ++i) {
+    for (std::size_t i = 0; i < end.size(); ++i) {
+      Slot& s = slots_[i];
+      if (!s.body) continue;
+      s.net_linear_mm_s = (end[i].getOrigin() - start[i].getOrigin()).length() / kBulletUnitsPerMm / window_s;
+      s.net_angular_rad_s = end[i].getRotation().angleShortestPath(start[i].getRotation()) / window_s;
       if (end[i].getOrigin().z() < gone_z) continue;
-      if ((end[i].getOrigin() - start[i].getOrigin()).length() > move_limit) still = false;
-      else if (end[i].getRotation().angleShortestPath(start[i].getRotation()) > turn_limit) still = false;
+      if (s.net_linear_mm_s > physics_.settle_linear_mm_s || s.net_angular_rad_s > physics_.settle_angular_rad_s)
+        still = false;
     }
     if (still) {
       result.settled = true;

@@ -165,8 +165,8 @@ std::vector<PlacedPart> placed_parts(const PhysicsWorld& world, const std::vecto
     placed.model = world.model_of(l.handle);
     placed.drop_index = l.drop_index;
     placed.pose = world.pose(l.handle);
-    placed.linear_speed_mm_s = float(world.linear_speed_mm_s(l.handle));
-    placed.angular_speed_rad_s = float(world.angular_speed_rad_s(l.handle));
+    placed.linear_speed_mm_s = float(world.net_linear_speed_mm_s(l.handle));
+    placed.angular_speed_rad_s = float(world.net_angular_speed_rad_s(l.handle));
     parts.push_back(placed);
   }
   return parts;

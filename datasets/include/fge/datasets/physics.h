@@ -89,8 +89,13 @@ class PhysicsWorld {
 
   int model_of(int handle) const;
   Eigen::Isometry3f pose(int handle) const;  // part frame -> world (mm)
-  double linear_speed_mm_s(int handle) const;
+  double linear_speed_mm_s(int handle) const;   // instantaneous
   double angular_speed_rad_s(int handle) const;
+  // The part's net motion over the last window settle() stepped (displacement, and rotation
+  // angle, over the window's duration): the speeds the at-rest rule bounds. 0 for a part added
+  // since (parts are added at rest).
+  double net_linear_speed_mm_s(int handle) const;
+  double net_angular_speed_rad_s(int handle) const;
   // The handle of a part body, nullopt for the bin or any other body.
   std::optional<int> part_of(const btCollisionObject& object) const;
 
@@ -128,6 +133,8 @@ class PhysicsWorld {
   struct Slot {
     std::unique_ptr<btRigidBody> body;  // null once removed
     int model = 0;
+    double net_linear_mm_s = 0;  // over the last settle() window
+    double net_angular_rad_s = 0;
   };
   const Slot& slot(int handle) const;
 

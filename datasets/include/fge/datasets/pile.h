@@ -45,7 +45,11 @@ struct PlacedPart {
   int model = 0;                 // index into the part models (dataset obj_id = model + 1)
   int drop_index = 0;            // which dropped part this was (drives its random stream)
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();  // part frame -> world (mm)
-  float linear_speed_mm_s = 0;   // at the end of the simulation
+  // Net speeds over the last at-rest window of the simulation (PhysicsWorld::net_linear_speed_mm_s):
+  // what the at-rest rule bounds. Not the instantaneous velocity, which jitters for a part resting
+  // in its contacts (clang's trajectories showed 0.96 rad/s on a part whose window turned less
+  // than 0.5 rad/s).
+  float linear_speed_mm_s = 0;
   float angular_speed_rad_s = 0;
 };
 
