@@ -62,7 +62,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 # SHA-256 of dataset files (libssl-dev): libcrypto only.
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
-# Dataset PNGs (libpng-dev): written with libpng directly to choose the row filter (dataset.cpp).
+# PNG output (libpng-dev): the one writer, core/src/png.cpp (libpng directly: fixed bytes, a chosen row filter).
 find_package(PNG REQUIRED)
 
 # SuiteSparse on Debian 12 ships no CMake package: find CHOLMOD by hand.

@@ -20,5 +20,5 @@ target_include_directories(fge_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(fge_datasets
   PUBLIC fge_core fge_raycast_sensor Eigen3::Eigen nlohmann_json::nlohmann_json
          fge_bullet  # physics.h exposes the Bullet world (the judge adds its bodies to it)
-  PRIVATE fge_opencv Threads::Threads OpenSSL::Crypto PNG::PNG)
+  PRIVATE fge_opencv Threads::Threads OpenSSL::Crypto)
 target_compile_definitions(fge_datasets PRIVATE FGE_VERSION_STRING="${PROJECT_VERSION}")

@@ -7,9 +7,10 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 
 #include "fge/pipeline/gripper.h"
+#include "fge/core/png.h"
 #include "fuzz_input.h"
 
 namespace {
@@ -18,7 +19,7 @@ void write_mask(const std::string& name, const std::vector<std::vector<int>>& ro
   cv::Mat m(static_cast<int>(rows.size()), static_cast<int>(rows[0].size()), CV_8UC1);
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x) m.at<std::uint8_t>(y, x) = rows[y][x] ? 255 : 0;
-  cv::imwrite(fge::fuzz::scratch_dir() + "/" + name, m);
+  fge::png::write(fge::fuzz::scratch_dir() + "/" + name, fge::png::view_of(m));
 }
 
 }  // namespace

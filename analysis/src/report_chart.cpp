@@ -4,10 +4,10 @@
 #include <cmath>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "fge/core/error.h"
+#include "fge/core/png.h"
 #include "report_internal.h"
 
 namespace fge::analysis::detail {
@@ -45,9 +45,7 @@ struct Axis {
 };
 
 void save(const cv::Mat& img, const std::string& path) {
-  // Fixed encoder settings: the bytes depend only on the pixels.
-  if (!cv::imwrite(path, img, {cv::IMWRITE_PNG_COMPRESSION, 6, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_DEFAULT}))
-    throw Error(path, "cannot write the chart");
+  png::write(path, png::view_of(img));
 }
 
 void legend(cv::Mat& img, int x, int y, const std::vector<std::pair<std::string, cv::Scalar>>& entries) {

@@ -8,12 +8,13 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 
 #include "commands.h"
 #include "fge/core/error.h"
 #include "fge/core/files.h"
 #include "fge/core/json.h"
+#include "fge/core/png.h"
 #include "fge/datasets/config.h"
 #include "fge/datasets/generate.h"
 #include "fge/pipeline/overlay.h"
@@ -78,7 +79,7 @@ void run_demo(const DemoOptions& o) {
   cv::Mat ws(workspace.height(), workspace.width(), CV_8UC1);
   for (int y = 0; y < workspace.height(); ++y)
     for (int x = 0; x < workspace.width(); ++x) ws.at<std::uint8_t>(y, x) = workspace(x, y) ? 255 : 0;
-  if (!cv::imwrite((out / "frame" / "workspace.png").string(), ws)) throw Error((out / "frame").string(), "cannot write workspace.png");
+  png::write((out / "frame" / "workspace.png").string(), png::view_of(ws));
 
   for (std::size_t k = 0; k < grippers.size(); ++k) {
     const pipeline::PipelineResult r =

@@ -1,7 +1,6 @@
 #include "fge/datasets/dataset.h"
 
 #include <algorithm>
-#include <bit>
 #include <charconv>
 #include <system_error>
 #include <cmath>
@@ -15,7 +14,6 @@
 #include <unistd.h>
 
 #include <LinearMath/btScalar.h>
-#include <png.h>
 #include <opencv2/core.hpp>
 #include <opencv2/core/version.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -25,6 +23,7 @@
 #include "fge/core/files.h"
 #include "fge/core/json.h"
 #include "fge/core/parallel.h"
+#include "fge/core/png.h"
 #include "fge/core/stats.h"
 #include "fge/datasets/bop.h"
 #include "fge/datasets/generate.h"
@@ -60,40 +59,11 @@ void write_file(const fs::path& path, const std::string& bytes) {
 
 std::string json_text(const nlohmann::json& j) { return j.dump(2) + "\n"; }
 
-// PNG bytes of an 8- or 16-bit one-channel image, written with libpng directly so that the row
-// filter can be chosen: a BOP mask (0/255, mostly empty) gains nothing from libpng's adaptive
-// filter search, which took ~3 ms of the ~3.5 ms per 640 x 480 mask through cv::imencode (60
-// masks in a 30-part scene); depth and instance maps keep it (it shrinks them). Fixed settings:
-// the bytes, not only the pixels, must repeat run to run.
+// PNG bytes of a map or mask: a BOP mask (0/255, mostly empty) gains nothing from libpng's
+// adaptive filter search, which took ~3 ms of the ~3.5 ms per 640 x 480 mask (60 masks in a
+// 30-part scene); depth and instance maps keep it (it shrinks them).
 std::string png_bytes(const cv::Mat& image, const std::string& what) {
-  if (image.channels() != 1 || (image.depth() != CV_8U && image.depth() != CV_16U) || image.empty())
-    throw Error(what, "PNG encoding needs a non-empty 8- or 16-bit one-channel image");
-  struct Writer {
-    png_structp png = nullptr;
-    png_infop info = nullptr;
-    ~Writer() { png_destroy_write_struct(&png, &info); }
-  } w;
-  std::string out;
-  w.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  if (w.png) w.info = png_create_info_struct(w.png);
-  if (!w.png || !w.info) throw Error(what, "PNG encoding failed (out of memory)");
-  if (setjmp(png_jmpbuf(w.png))) throw Error(what, "PNG encoding failed");
-  png_set_write_fn(
-      w.png, &out,
-      [](png_structp p, png_bytep data, png_size_t n) {
-        static_cast<std::string*>(png_get_io_ptr(p))->append(reinterpret_cast<const char*>(data), n);
-      },
-      [](png_structp) {});
-  const bool mask = image.depth() == CV_8U;
-  png_set_filter(w.png, PNG_FILTER_TYPE_BASE, mask ? PNG_FILTER_NONE : PNG_ALL_FILTERS);
-  png_set_compression_level(w.png, 3);
-  png_set_IHDR(w.png, w.info, static_cast<png_uint_32>(image.cols), static_cast<png_uint_32>(image.rows), mask ? 8 : 16,
-               PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
-  png_write_info(w.png, w.info);
-  if (!mask && std::endian::native == std::endian::little) png_set_swap(w.png);  // PNG: 16-bit big-endian
-  for (int r = 0; r < image.rows; ++r) png_write_row(w.png, const_cast<png_bytep>(image.ptr<unsigned char>(r)));
-  png_write_end(w.png, nullptr);
-  return out;
+  return png::encode(png::view_of(image), what, image.depth() == CV_8U ? png::Filter::none : png::Filter::adaptive);
 }
 
 nlohmann::json rotation_row_major(const Eigen::Matrix3d& R) {

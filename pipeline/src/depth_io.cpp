@@ -18,6 +18,7 @@
 
 #include "fge/core/error.h"
 #include "fge/core/json.h"
+#include "fge/core/png.h"
 #include "fge/core/stats.h"
 
 namespace fge::pipeline {
@@ -282,7 +283,7 @@ Image<float> load_depth(const std::string& path, const CameraIntrinsics& camera,
 void save_depth_png16(const Image<float>& depth_mm, double depth_scale, const std::string& path) {
   Image<std::uint16_t> encoded = encode_depth16(depth_mm, depth_scale);
   const cv::Mat out(encoded.height(), encoded.width(), CV_16UC1, encoded.data());
-  if (!cv::imwrite(path, out)) throw Error(path, "cannot write 16-bit depth PNG");
+  png::write(path, png::view_of(out));
 }
 
 }  // namespace fge::pipeline

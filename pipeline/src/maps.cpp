@@ -8,11 +8,11 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "fge/core/error.h"
 #include "fge/core/json.h"
+#include "fge/core/png.h"
 
 namespace fge::pipeline {
 namespace {
@@ -56,15 +56,7 @@ void write_npy_stack(const std::string& path, const std::vector<Image<T>>& image
   if (!out) throw Error(path, "error while writing");
 }
 
-void write_png(const fs::path& path, const cv::Mat& image) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path.string(), image);
-  } catch (const cv::Exception& e) {
-    throw Error(path.string(), std::string("cannot write PNG: ") + e.what());
-  }
-  if (!ok) throw Error(path.string(), "cannot write PNG");
-}
+void write_png(const fs::path& path, const cv::Mat& image) { png::write(path.string(), png::view_of(image)); }
 
 // value / top on a 0..255 scale through viridis (top <= 0: all dark).
 template <class T>

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "fge/core/error.h"
+#include "fge/core/png.h"
 
 namespace fge::pipeline {
 namespace {
@@ -91,13 +91,7 @@ void write_overlay(const PipelineResult& r, const std::string& path) {
                   cv::Scalar(0, 140, 255), 1, cv::LINE_AA);
     }
   }
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& e) {
-    throw Error(path, std::string("cannot write overlay: ") + e.what());
-  }
-  if (!ok) throw Error(path, "cannot write overlay PNG");
+  png::write(path, png::view_of(image));
 }
 
 }  // namespace fge::pipeline

@@ -10,20 +10,13 @@
 #include "fge/core/error.h"
 #include "fge/core/files.h"
 #include "fge/core/json.h"
+#include "fge/core/png.h"
 #include "fge/raycast_sensor/sensor.h"
 
 namespace fge::sensor {
 namespace {
 
-void write_png(const std::string& path, const cv::Mat& image) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& e) {
-    throw Error(path, std::string("cannot write PNG: ") + e.what());
-  }
-  if (!ok) throw Error(path, "cannot write PNG");
-}
+void write_png(const std::string& path, const cv::Mat& image) { png::write(path, png::view_of(image)); }
 
 }  // namespace
 

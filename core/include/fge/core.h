@@ -1,5 +1,5 @@
 #pragma once
-// fge core: images, the one error type, camera intrinsics, depth codecs, strict JSON, output files, randomness, the parallel loop, the median.
+// fge core: images, the one error type, camera intrinsics, depth codecs, strict JSON, output files, the PNG writer, randomness, the parallel loop, the median.
 // One include for a user of the library; each header below says what it holds.
 
 #include "fge/core/camera.h"
@@ -9,5 +9,6 @@
 #include "fge/core/image.h"
 #include "fge/core/json.h"
 #include "fge/core/parallel.h"
+#include "fge/core/png.h"
 #include "fge/core/random.h"
 #include "fge/core/stats.h"
