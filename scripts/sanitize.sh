@@ -25,14 +25,14 @@ cmake --build "$build" -j2
 # Left out here, run in the main (gcc) build only: tests whose outcome follows one physics
 # trajectory. Bullet is the same library in both builds, but our own code compiled by clang rounds
 # differently in places (constant folding, libm calls), and a pile is chaotic: after a few hundred
-# steps the parts lie elsewhere. These four pass with gcc's trajectories and fail with clang's:
+# steps the parts lie elsewhere. These three pass with gcc's trajectories and fail with clang's
+# (seen on 09e70ee):
 #   Regress.FreshlyGeneratedDatasetAgreesWithTheGoldenFile  its golden file holds gcc's piles;
-#   Pile.PartsThatFallOutAreReplaced                         needed a seed where a part falls out (it now
-#     tries 8 seeds, 5 of which lose a part with gcc; not yet re-run with clang, so still left out);
-#   Pile.NewFamiliesPileWithoutBlowingUp,
-#   ResettlePile.RemainingPartsComeToRestInsideTheBin        a part still turning at the end
-#     (0.96 rad/s against 0.5) on clang's trajectory: the settle rule does not guarantee rest on
-#     every trajectory (issue 8's note).
+#   Cli.Demo_default_pile_gives_two_finger_grasps           clang's demo pile (seed 1) gives no
+#     two-finger grasp; gcc's gives 2 (over seeds 1-6 gcc's demo piles give 5, 0, 1, 5, 4, 0);
+#   Pile.NewFamiliesPileWithoutBlowingUp                    clang's pile of springs, T-fittings,
+#     strips and slugs has two parts 2.2 mm into each other (limit 0.5) and three parts turn
+#     0.13-0.32 rad when re-simulated in place: that pile is not at rest (issue 8's note).
 # Every other test, including the memory-heavy physics, rendering and CLI paths, runs here.
-trajectory_pinned='^(Regress\.FreshlyGeneratedDatasetAgreesWithTheGoldenFile|Pile\.PartsThatFallOutAreReplaced|Pile\.NewFamiliesPileWithoutBlowingUp|ResettlePile\.RemainingPartsComeToRestInsideTheBin)$'
+trajectory_pinned='^(Regress\.FreshlyGeneratedDatasetAgreesWithTheGoldenFile|Cli\.Demo_default_pile_gives_two_finger_grasps|Pile\.NewFamiliesPileWithoutBlowingUp)$'
 ctest --test-dir "$build" --output-on-failure -j2 -E "$trajectory_pinned"
