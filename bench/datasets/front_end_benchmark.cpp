@@ -29,6 +29,10 @@ using namespace fge;
 datasets::DatasetConfig pile_config(int count, double noise_scale, std::uint64_t seed) {
   datasets::DatasetConfig config;
   config.seed = seed;
+  // The 160 x 120 mm tote (issue 11's frames): in the default parts box's deep pile no container
+  // is found (datasets/README.md "Default pile"), so the new front end would skip its inside and
+  // floor-plane stages and the timing would not measure them.
+  config.pile.bin = datasets::BinConfig{};
   config.pile.count = count;
   config.pile.parts = {{.kind = "box"}, {.kind = "nut"}, {.kind = "l_bracket"}, {.kind = "cylinder"}};
   config.sensor.noise.decoding_sigma_px *= noise_scale;
