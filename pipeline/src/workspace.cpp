@@ -70,8 +70,46 @@ Fit fit_plane(const std::vector<SurfacePatch>& patches, const std::vector<int>& 
   return f;
 }
 
+// a . b for 3-vectors exactly as Eigen evaluates Vector3f::dot, a0 b0 + (a1 b1 + a2 b2) (checked
+// bit for bit on 2e7 random pairs), written out so that the plane tests on the patch columns
+// below give the very bits the tests on single patches (and the search before them) gave.
+inline float dot3(float ax, float ay, float az, float bx, float by, float bz) {
+  return ax * bx + (ay * by + az * bz);
+}
+inline float dot3(const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return dot3(a.x(), a.y(), a.z(), b.x(), b.y(), b.z()); }
+
 bool on_plane(const SurfacePatch& p, const Eigen::Vector3f& n, float offset, float tol, float cos_normal) {
-  return std::fabs(n.dot(p.point) + offset) < tol && n.dot(p.normal) > cos_normal;
+  return std::fabs(dot3(n, p.point) + offset) < tol && dot3(n, p.normal) > cos_normal;
+}
+
+// Patch centres and normals as columns (x, y, z of the centre, then of the normal; `count` each),
+// so that the plane tests over many patches vectorise.
+struct Columns {
+  const float* __restrict c[6];
+  int count = 0;
+};
+
+// The columns of patches[at(k)] for k < count, stored in `store`.
+template <class At>
+Columns make_columns(const std::vector<SurfacePatch>& patches, int count, At at, std::vector<float>& store) {
+  store.resize(6 * static_cast<std::size_t>(count));
+  Columns c;
+  c.count = count;
+  float* col[6];
+  for (int j = 0; j < 6; ++j) c.c[j] = col[j] = store.data() + static_cast<std::size_t>(j) * count;
+  for (int k = 0; k < count; ++k) {
+    const SurfacePatch& p = patches[at(k)];
+    col[0][k] = p.point.x(), col[1][k] = p.point.y(), col[2][k] = p.point.z();
+    col[3][k] = p.normal.x(), col[4][k] = p.normal.y(), col[5][k] = p.normal.z();
+  }
+  return c;
+}
+
+// on_plane's test on the k-th patch of the columns, both halves evaluated (no branch).
+inline bool on_plane_at(const Columns& c, int k, const Eigen::Vector3f& n, float offset, float tol, float cos_normal) {
+  const float distance = dot3(n.x(), n.y(), n.z(), c.c[0][k], c.c[1][k], c.c[2][k]) + offset;
+  const float cos_angle = dot3(n.x(), n.y(), n.z(), c.c[3][k], c.c[4][k], c.c[5][k]);
+  return (std::fabs(distance) < tol) & (cos_angle > cos_normal);
 }
 
 }  // namespace
@@ -178,6 +216,24 @@ void find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, c
   const float cos_normal = static_cast<float>(std::cos(radians(config.normal_tolerance_deg)));
   const int n = static_cast<int>(patches.size());
   s.taken.assign(n, 0);
+  const Columns all = make_columns(patches, n, [](int k) { return k; }, s.columns);
+  s.hit.resize(n);
+  // The patches not yet taken on the plane, in index order (those of the round's pool: taken
+  // patches never return to it).
+  auto collect_inliers = [&](const Eigen::Vector3f& normal, float offset) {
+    const std::uint8_t* __restrict taken = s.taken.data();
+    std::uint8_t* __restrict hit = s.hit.data();
+    const Columns c = all;
+    for (int k = 0; k < n; ++k) hit[k] = (taken[k] == 0) & on_plane_at(c, k, normal, offset, tol, cos_normal);
+    s.inliers.resize(n);  // compacted without a branch (the hits are unpredictable)
+    int* __restrict out = s.inliers.data();
+    int count = 0;
+    for (int k = 0; k < n; ++k) {
+      out[count] = k;
+      count += hit[k];
+    }
+    s.inliers.resize(count);
+  };
 
   // 1. Container faces, one per round.
   for (int round = 0; round < config.max_faces; ++round) {
@@ -187,12 +243,14 @@ void find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, c
     if (static_cast<int>(s.pool.size()) < config.min_face_patches) break;
     spread(s.pool, config.max_hypotheses, s.hypotheses);
     spread(s.pool, config.max_scored, s.scored);
+    const Columns scored = make_columns(patches, static_cast<int>(s.scored.size()),
+                                        [&](int k) { return s.scored[k]; }, s.scored_columns);
     s.support.assign(s.hypotheses.size(), 0);
     for (std::size_t h = 0; h < s.hypotheses.size(); ++h) {
       const SurfacePatch& p = patches[s.hypotheses[h]];
-      const float offset = -p.normal.dot(p.point);
+      const float offset = -dot3(p.normal, p.point);
       int count = 0;
-      for (int q : s.scored) count += on_plane(patches[q], p.normal, offset, tol, cos_normal);
+      for (int k = 0; k < scored.count; ++k) count += on_plane_at(scored, k, p.normal, offset, tol, cos_normal);
       s.support[h] = count;
     }
     s.order.resize(s.hypotheses.size());
@@ -203,23 +261,20 @@ void find_container(const std::vector<SurfacePatch>& patches, double sigma_mm, c
       const SurfacePatch& seed = patches[s.hypotheses[s.order[t]]];
       if (s.taken[s.hypotheses[s.order[t]]]) continue;  // explained by a face tried this round
       Eigen::Vector3f normal = seed.normal;
-      float offset = -normal.dot(seed.point);
+      float offset = -dot3(normal, seed.point);
       Fit fit;
       for (int iteration = 0; iteration < 2; ++iteration) {
-        s.inliers.clear();
-        for (int q : s.pool)
-          if (!s.taken[q] && on_plane(patches[q], normal, offset, tol, cos_normal)) s.inliers.push_back(q);
+        collect_inliers(normal, offset);
         fit = fit_plane(patches, s.inliers);
         if (!fit.ok) break;
         normal = fit.plane.normal.cast<float>();
         offset = static_cast<float>(fit.plane.offset);
       }
       if (!fit.ok) continue;
-      s.inliers.clear();
-      for (int q : s.pool)
-        if (!s.taken[q] && on_plane(patches[q], normal, offset, tol, cos_normal)) s.inliers.push_back(q);
+      collect_inliers(normal, offset);
       int behind = 0;
-      for (const SurfacePatch& p : patches) behind += normal.dot(p.point) + offset < -tol;
+      for (int k = 0; k < n; ++k)
+        behind += dot3(normal.x(), normal.y(), normal.z(), all.c[0][k], all.c[1][k], all.c[2][k]) + offset < -tol;
       for (int q : s.inliers) s.taken[q] = 1;
       // A plane seen edge-on (nearly through the camera: the line of sight to its centroid within
       // 90 - max_face_incidence_deg of it) is no surface but the mixed pixels along depth edges,
@@ -319,9 +374,7 @@ void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& came
     return;
   }
   // n . P + d with P = z r, r = ((x - cx) / fx, (y - cy) / fy, 1): z (a x + b y + c) + d.
-  struct Linear {
-    float a, b, c, d;
-  };
+  using Linear = ContainerScratch::Linear;
   auto linear = [&](const Plane& p) {
     return Linear{static_cast<float>(p.normal.x() / camera.fx), static_cast<float>(p.normal.y() / camera.fy),
                   static_cast<float>(p.normal.z() - p.normal.x() * camera.cx / camera.fx -
@@ -333,28 +386,43 @@ void container_inside(const Image<float>& depth_mm, const CameraIntrinsics& came
   // Below the rim (when the walls showed one): what stands higher is the rim itself or beyond it.
   const float top = container.rim_height_mm > config.margin_mm ? static_cast<float>(container.rim_height_mm) - margin
                                                                 : std::numeric_limits<float>::infinity();
-  // Measured pixels below the rim, then in front of each wall: one pass per plane, each free of
-  // branches so that it vectorises. Unmeasured pixels are 0 here and decided below (inside when
-  // enclosed by the inside).
+  // Measured pixels below the rim and in front of every wall, in pieces of a row: each plane's
+  // test ANDs into a 32-bit mask per pixel (free of branches, so it vectorises, and packed into
+  // bytes once), while the piece stays in the cache. Unmeasured pixels are 0 here and decided
+  // below (inside when enclosed by the inside). Per plane a column table holds a x (the very
+  // product the test uses), so a pixel costs z (a x + b y + c) + d without converting x.
+  const std::size_t planes = 1 + container.walls.size();
+  std::vector<Linear>& lin = scratch.inside_planes;
+  lin.assign(1, floor);
+  for (const Plane& plane : container.walls) lin.push_back(linear(plane));
+  std::vector<float>& ax = scratch.inside_columns;
+  ax.resize(planes * static_cast<std::size_t>(W));
+  for (std::size_t p = 0; p < planes; ++p)
+    for (int x = 0; x < W; ++x) ax[p * W + x] = lin[p].a * static_cast<float>(x);
+  constexpr int kPiece = 256;
+  std::uint32_t mask[kPiece];
   for (int y = 0; y < H; ++y) {
-    const float* z = depth_mm.row(y);
-    std::uint8_t* out = inside.row(y);
-    const float by = floor.b * y;
-    for (int x = 0; x < W; ++x) {
-      std::uint32_t bits;
-      std::memcpy(&bits, z + x, 4);
-      const bool measured = bits - 1u < 0x7f7fffffu;  // positive and finite
-      out[x] = measured & (z[x] * (floor.a * static_cast<float>(x) + by + floor.c) + floor.d < top) ? 1 : 0;
-    }
-  }
-  for (const Plane& plane : container.walls) {
-    const Linear w = linear(plane);
-    for (int y = 0; y < H; ++y) {
-      const float* z = depth_mm.row(y);
-      std::uint8_t* out = inside.row(y);
-      const float by = w.b * y;
-      for (int x = 0; x < W; ++x)
-        out[x] &= z[x] * (w.a * static_cast<float>(x) + by + w.c) + w.d >= margin ? 1 : 0;
+    for (int x0 = 0; x0 < W; x0 += kPiece) {
+      const int n = std::min(kPiece, W - x0);
+      const float* __restrict z = depth_mm.row(y) + x0;
+      {
+        const float* __restrict a = ax.data() + x0;
+        const float by = floor.b * y;
+        for (int x = 0; x < n; ++x) {
+          std::uint32_t bits;
+          std::memcpy(&bits, z + x, 4);
+          const bool measured = bits - 1u < 0x7f7fffffu;  // positive and finite
+          mask[x] = measured & (z[x] * (a[x] + by + floor.c) + floor.d < top) ? ~0u : 0u;
+        }
+      }
+      for (std::size_t p = 1; p < planes; ++p) {
+        const Linear w = lin[p];
+        const float* __restrict a = ax.data() + p * W + x0;
+        const float by = w.b * y;
+        for (int x = 0; x < n; ++x) mask[x] &= z[x] * (a[x] + by + w.c) + w.d >= margin ? ~0u : 0u;
+      }
+      std::uint8_t* __restrict out = inside.row(y) + x0;
+      for (int x = 0; x < n; ++x) out[x] = static_cast<std::uint8_t>(mask[x] & 1u);
     }
   }
   // One region: specks in front of every wall plane but outside the bin (things beyond an unseen

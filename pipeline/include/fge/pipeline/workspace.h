@@ -90,6 +90,15 @@ struct ContainerScratch {
   std::vector<int> support;
   std::vector<std::uint8_t> taken;
   std::vector<float> levels;
+  std::vector<float> columns, scored_columns;  // the patches' centres and normals as columns
+  std::vector<std::uint8_t> hit;
+  // container_inside's planes as z (a x + b y + c) + d at pixel (x, y), the floor first, and per
+  // plane its column table a x.
+  struct Linear {
+    float a, b, c, d;
+  };
+  std::vector<Linear> inside_planes;
+  std::vector<float> inside_columns;
   // The inside's regions (keep_largest_region_filled), as runs of pixels.
   struct Run {
     int y, x0, x1;  // columns [x0, x1]
