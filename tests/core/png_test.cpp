@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -60,18 +61,17 @@ TEST(Png, BadViewsAndPathsAreErrorsNamingThem) {
     }
     return std::string("no error");
   };
-  fge::png::View two = v;
-  two.channels = 2;
-  EXPECT_NE(message(two).find("the image"), std::string::npos);
-  fge::png::View deep = v;
-  deep.bit_depth = 32;
-  EXPECT_NE(message(deep).find("the image"), std::string::npos);
-  fge::png::View empty = v;
-  empty.width = 0;
-  EXPECT_NE(message(empty).find("the image"), std::string::npos);
-  fge::png::View short_rows = v;
-  short_rows.stride = 3;
-  EXPECT_NE(message(short_rows).find("the image"), std::string::npos);
+  const std::vector<std::pair<const char*, void (*)(fge::png::View&)>> bad_views = {
+      {"2 channels", [](fge::png::View& w) { w.channels = 2; }},
+      {"32-bit channels", [](fge::png::View& w) { w.bit_depth = 32; }},
+      {"no width", [](fge::png::View& w) { w.width = 0; }},
+      {"rows shorter than the width", [](fge::png::View& w) { w.stride = 3; }},
+  };
+  for (const auto& [name, spoil] : bad_views) {
+    fge::png::View w = v;
+    spoil(w);
+    EXPECT_NE(message(w).find("the image"), std::string::npos) << name << ": " << message(w);
+  }
   const std::string bad = (std::filesystem::temp_directory_path() / "fge_png_test_no_such_dir" / "x.png").string();
   try {
     fge::png::write(bad, v);
