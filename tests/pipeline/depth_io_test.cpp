@@ -2,16 +2,20 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <vector>
 #include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "fge/core/error.h"
 #include "fge/pipeline/depth_io.h"
+#include "support/error_of.h"
 
 namespace fge::pipeline {
 namespace {
@@ -125,6 +129,45 @@ TEST(DepthIo, A_depth_beyond_float_range_is_no_measurement) {
   const Image<float> t = load_depth(tif, camera(2, 1), {});
   EXPECT_EQ(t(0, 0), 0.0f);
   EXPECT_NEAR(t(1, 0), 370.0, 1e-3);
+}
+
+// A TIFF of a few bytes can declare any size; OpenCV allocates for it before reading a pixel
+// (fuzz_depth_tiff: a 338-byte file made it ask for 6.6 GB). The header is read first.
+TEST(DepthIo, A_header_declaring_a_huge_or_foreign_image_is_refused_before_decoding) {
+  using test_support::error_of;
+  auto write_bytes = [](const std::string& name, const std::string& bytes) {
+    const std::string path = scratch(name).string();
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+  };
+  auto le = [](std::uint32_t v, int n) {
+    std::string out;
+    for (int i = 0; i < n; ++i) out += static_cast<char>((v >> (8 * i)) & 0xff);
+    return out;
+  };
+  // Little-endian TIFF, one directory at offset 8: ImageWidth and ImageLength (LONG) 100000.
+  const std::string huge = std::string("II*\0", 4) + le(8, 4) + le(2, 2) + le(256, 2) + le(4, 2) + le(1, 4) +
+                           le(100000, 4) + le(257, 2) + le(4, 2) + le(1, 4) + le(100000, 4) + le(0, 4);
+  const std::string huge_path = write_bytes("huge_header.tiff", huge);
+  const std::string no_camera = error_of([&] { load_depth(huge_path, camera(0, 0), {}); });
+  EXPECT_NE(no_camera.find(huge_path), std::string::npos) << no_camera;
+  EXPECT_NE(no_camera.find("declares 100000x100000 pixels"), std::string::npos) << no_camera;
+  const std::string with_camera = error_of([&] { load_depth(huge_path, camera(640, 480), {}); });
+  EXPECT_NE(with_camera.find("is 100000x100000 but the camera file says 640x480"), std::string::npos) << with_camera;
+  // The fuzzer's own input, kept in the seed corpus.
+  const std::string fuzzed = std::string(FGE_SOURCE_DIR) + "/fuzz/corpus/depth_tiff/regress-oom-declares-huge-image.tiff";
+  EXPECT_NE(error_of([&] { load_depth(fuzzed, camera(0, 0), {}); }).find(fuzzed), std::string::npos);
+  // A directory offset past the end of the file.
+  const std::string cut = write_bytes("cut.tiff", std::string("II*\0", 4) + le(4000, 4));
+  EXPECT_NE(error_of([&] { load_depth(cut, camera(0, 0), {}); }).find("truncated header"), std::string::npos);
+  // What the extension promises: a PNG named .tiff, a TIFF named .exr.
+  cv::Mat m(2, 3, CV_16UC1, cv::Scalar(3500));
+  std::vector<unsigned char> png;
+  ASSERT_TRUE(cv::imencode(".png", m, png));
+  const std::string png_as_tiff = write_bytes("png.tiff", std::string(png.begin(), png.end()));
+  EXPECT_NE(error_of([&] { load_depth(png_as_tiff, camera(3, 2), {}); }).find("not a TIFF file"), std::string::npos);
+  const std::string tiff_as_exr = write_bytes("tiff.exr", huge);
+  EXPECT_NE(error_of([&] { load_depth(tiff_as_exr, camera(0, 0), {}); }).find("not an OpenEXR file"), std::string::npos);
 }
 
 TEST(DepthIo, Reads_float_exr) {
