@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <BulletCollision/CollisionDispatch/btConvexConvexAlgorithm.h>
 #include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +11,122 @@
 #include "fge/core/json.h"
 
 namespace fge::datasets {
+
+namespace {
+
+// Bounds of one convex piece of a part's collision shape in the piece's own frame, its collision
+// margin included: a box (centre, half extents along the piece's axes) and the sphere around the
+// box's centre. The piece's btCollisionShape points to them (user pointer, with kPieceBoundsTag
+// in its user index).
+constexpr int kPieceBoundsTag = 0x50434542;  // "PCEB"
+struct PieceBounds {
+  btVector3 centre{0, 0, 0};
+  btVector3 half{0, 0, 0};
+  btScalar radius = 0;
+};
+
+const PieceBounds* bounds_of(const btCollisionShape& shape) {
+  if (shape.getUserIndex() != kPieceBoundsTag) return nullptr;
+  return static_cast<const PieceBounds*>(shape.getUserPointer());
+}
+
+// True if the pieces' bounds (at their world poses) are further apart than `reach`: first their
+// spheres, then their boxes by the separating axis test (the 3 + 3 face normals and the 9 edge
+// cross products). The test along an edge cross product L compares the unnormalised projections
+// with reach, not reach |L| (|L| <= 1): it may miss a separation, never invent one.
+bool apart(const PieceBounds& a, const btTransform& pose_a, const PieceBounds& b, const btTransform& pose_b,
+           btScalar reach) {
+  const btVector3 ca = pose_a * a.centre, cb = pose_b * b.centre;
+  const btVector3 d = cb - ca;
+  const btScalar sphere_reach = a.radius + b.radius + reach;
+  if (d.length2() > sphere_reach * sphere_reach) return true;
+  const btMatrix3x3& A = pose_a.getBasis();
+  const btMatrix3x3 R = A.transposeTimes(pose_b.getBasis());  // b's axes in a's frame (columns)
+  const btVector3 t = A.transpose() * d;                         // b's centre in a's frame
+  btMatrix3x3 absR;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) absR[i][j] = btFabs(R[i][j]) + btScalar(1e-6);
+  const btVector3 &ea = a.half, &eb = b.half;
+  for (int i = 0; i < 3; ++i)
+    if (btFabs(t[i]) > ea[i] + eb.dot(absR[i]) + reach) return true;
+  for (int j = 0; j < 3; ++j) {
+    const btScalar rb = eb[j], ra = ea[0] * absR[0][j] + ea[1] * absR[1][j] + ea[2] * absR[2][j];
+    if (btFabs(t[0] * R[0][j] + t[1] * R[1][j] + t[2] * R[2][j]) > ra + rb + reach) return true;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      // L = a_i x b_j; in a's frame its components are (a_i x R_col_j).
+      const btScalar ra = ea[i1] * absR[i2][j] + ea[i2] * absR[i1][j];
+      const btScalar rb = eb[j1] * absR[i][j2] + eb[j2] * absR[i][j1];
+      if (btFabs(t[i2] * R[i1][j] - t[i1] * R[i2][j]) > ra + rb + reach) return true;
+    }
+  }
+  return false;
+}
+
+// The collision algorithm for two convex pieces of parts (hull or capsule children of the part
+// compounds): Bullet's own algorithm for the pair (convex-convex: GJK, or the capsule-capsule
+// distance) behind a test of the pieces' bounds. Compound x compound pairs every piece of one
+// part with every piece of the other whose bounding boxes (world-axis aligned) overlap, and most
+// of those pairs are apart (an L-bracket's tilted plate has a large box); GJK then adds no point
+// and all Bullet's algorithm does is refresh the pair's manifold. Two pieces whose bounds are
+// further apart than the manifold's contact breaking threshold cannot have a point within it, so
+// for them this pair only refreshes the manifold, as Bullet would: contacts, manifolds and their
+// order stay the same, and so does every trajectory. The first call always goes to Bullet (it
+// creates the manifold, at the same moment as without the test).
+class CulledPiecePair : public btCollisionAlgorithm {
+ public:
+  CulledPiecePair(const btCollisionAlgorithmConstructionInfo& ci, btCollisionAlgorithm* inner)
+      : btCollisionAlgorithm(ci), inner_(inner), convex_(dynamic_cast<btConvexConvexAlgorithm*>(inner)) {}
+  ~CulledPiecePair() override {
+    inner_->~btCollisionAlgorithm();
+    m_dispatcher->freeCollisionAlgorithm(inner_);
+  }
+
+  void processCollision(const btCollisionObjectWrapper* a, const btCollisionObjectWrapper* b,
+                        const btDispatcherInfo& info, btManifoldResult* result) override {
+    const btPersistentManifold* manifold = convex_ ? convex_->getManifold() : nullptr;
+    const PieceBounds* ba = bounds_of(*a->getCollisionShape());
+    const PieceBounds* bb = bounds_of(*b->getCollisionShape());
+    if (manifold && ba && bb) {
+      // A thousandth of the reach and of the sizes to spare for rounding.
+      const btScalar reach = btScalar(1.001) * (manifold->getContactBreakingThreshold() +
+                                               result->m_closestPointDistanceThreshold) +
+                             btScalar(1e-3) * (ba->radius + bb->radius);
+      if (apart(*ba, a->getWorldTransform(), *bb, b->getWorldTransform(), reach)) {
+        result->setPersistentManifold(const_cast<btPersistentManifold*>(manifold));
+        result->refreshContactPoints();
+        return;
+      }
+    }
+    inner_->processCollision(a, b, info, result);
+  }
+  btScalar calculateTimeOfImpact(btCollisionObject* a, btCollisionObject* b, const btDispatcherInfo& info,
+                                 btManifoldResult* result) override {
+    return inner_->calculateTimeOfImpact(a, b, info, result);
+  }
+  void getAllContactManifolds(btManifoldArray& manifolds) override { inner_->getAllContactManifolds(manifolds); }
+
+  struct CreateFunc : btCollisionAlgorithmCreateFunc {
+    explicit CreateFunc(btCollisionAlgorithmCreateFunc* bullet) : bullet(bullet) {}
+    btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci,
+                                                   const btCollisionObjectWrapper* a,
+                                                   const btCollisionObjectWrapper* b) override {
+      btCollisionAlgorithm* inner = bullet->CreateCollisionAlgorithm(ci, a, b);
+      void* memory = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(CulledPiecePair));
+      return new (memory) CulledPiecePair(ci, inner);
+    }
+    btCollisionAlgorithmCreateFunc* bullet;  // the default configuration's, for the same pair
+  };
+
+ private:
+  btCollisionAlgorithm* inner_;
+  btConvexConvexAlgorithm* convex_;  // inner_ when it is Bullet's convex-convex algorithm
+};
+
+}  // namespace
 
 btVector3 to_bullet(const Eigen::Vector3d& mm) {
   return btVector3(btScalar(mm.x() * kBulletUnitsPerMm), btScalar(mm.y() * kBulletUnitsPerMm),
@@ -46,6 +163,7 @@ struct PhysicsWorld::Model {
   Eigen::Isometry3d body_in_part = Eigen::Isometry3d::Identity();
   Eigen::Isometry3f part_in_body = Eigen::Isometry3f::Identity();
   float thinnest_mm = 0;  // smallest extent of a collision piece (for CCD)
+  std::vector<PieceBounds> bounds;  // per piece, pointed to by the piece's shape
 };
 
 namespace {
@@ -112,11 +230,40 @@ PhysicsWorld::PhysicsWorld(const BinConfig& bin, const PhysicsConfig& physics, c
       model->thinnest_mm = std::min(model->thinnest_mm, (hi - lo).minCoeff());
     }
     for (const auto& c : part.capsules) model->thinnest_mm = std::min(model->thinnest_mm, 2 * c.radius);
+    model->bounds.resize(model->pieces.size());
+    for (std::size_t i = 0; i < model->pieces.size(); ++i) {
+      btConvexShape& piece = *model->pieces[i];
+      PieceBounds& bounds = model->bounds[i];
+      if (auto* hull = dynamic_cast<btConvexHullShape*>(&piece)) {
+        const btVector3* points = hull->getUnscaledPoints();
+        btVector3 lo = points[0], hi = lo;
+        for (int k = 0; k < hull->getNumPoints(); ++k) lo.setMin(points[k]), hi.setMax(points[k]);
+        const btVector3 margin(hull->getMargin(), hull->getMargin(), hull->getMargin());
+        bounds.centre = (lo + hi) / 2;
+        bounds.half = (hi - lo) / 2 + margin;
+        for (int k = 0; k < hull->getNumPoints(); ++k)
+          bounds.radius = std::max(bounds.radius, (points[k] - bounds.centre).length());
+        bounds.radius += hull->getMargin();
+      } else {  // a capsule along its z axis, the radius its margin
+        const auto& capsule = dynamic_cast<const btCapsuleShape&>(piece);
+        bounds.half = btVector3(capsule.getRadius(), capsule.getRadius(), capsule.getHalfHeight() + capsule.getRadius());
+        bounds.radius = capsule.getHalfHeight() + capsule.getRadius();
+      }
+      piece.setUserPointer(&bounds);
+      piece.setUserIndex(kPieceBoundsTag);
+    }
     models_.push_back(std::move(model));
   }
 
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
+  // Pairs of part pieces get the bounds test ahead of Bullet's algorithm (CulledPiecePair).
+  for (const int t0 : {CONVEX_HULL_SHAPE_PROXYTYPE, CAPSULE_SHAPE_PROXYTYPE})
+    for (const int t1 : {CONVEX_HULL_SHAPE_PROXYTYPE, CAPSULE_SHAPE_PROXYTYPE}) {
+      piece_pair_funcs_.push_back(
+          std::make_unique<CulledPiecePair::CreateFunc>(collision_config_->getCollisionAlgorithmCreateFunc(t0, t1)));
+      dispatcher_->registerCollisionCreateFunc(t0, t1, piece_pair_funcs_.back().get());
+    }
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
   world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),

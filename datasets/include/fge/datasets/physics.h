@@ -143,6 +143,7 @@ class PhysicsWorld {
   std::vector<std::unique_ptr<Model>> models_;
   // Bullet's pieces, declared so that the world goes before what it uses.
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config_;
+  std::vector<std::unique_ptr<btCollisionAlgorithmCreateFunc>> piece_pair_funcs_;  // see physics.cpp
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
