@@ -195,6 +195,8 @@ std::unique_ptr<btCompoundShape> make_compound(const Part& part, const Eigen::Is
   return shape;
 }
 
+constexpr int kPoolSize = 1024;
+
 }  // namespace
 
 PhysicsWorld::PhysicsWorld(const BinConfig& bin, const PhysicsConfig& physics, const std::vector<Part>& models)
@@ -255,7 +257,13 @@ PhysicsWorld::PhysicsWorld(const BinConfig& bin, const PhysicsConfig& physics, c
     models_.push_back(std::move(model));
   }
 
-  collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
+  // Bullet's default pools (4096 manifolds, 4096 algorithms) are ~4 MB, linked through on every
+  // construction: ~6 % of a 30-part pile's time (two worlds per pile, with pile_stats). Smaller
+  // pools; what does not fit in them is allocated one by one, as Bullet does past any pool size.
+  btDefaultCollisionConstructionInfo pools;
+  pools.m_defaultMaxPersistentManifoldPoolSize = kPoolSize;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = kPoolSize;
+  collision_config_ = std::make_unique<btDefaultCollisionConfiguration>(pools);
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
   // Pairs of part pieces get the bounds test ahead of Bullet's algorithm (CulledPiecePair).
   for (const int t0 : {CONVEX_HULL_SHAPE_PROXYTYPE, CAPSULE_SHAPE_PROXYTYPE})
