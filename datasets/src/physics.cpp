@@ -32,10 +32,12 @@ const PieceBounds* bounds_of(const btCollisionShape& shape) {
 
 // True if the pieces' bounds (at their world poses) are further apart than `reach`: first their
 // spheres, then their boxes by the separating axis test (the 3 + 3 face normals and the 9 edge
-// cross products). The test along an edge cross product L compares the unnormalised projections
-// with reach, not reach |L| (|L| <= 1): it may miss a separation, never invent one.
-bool apart(const PieceBounds& a, const btTransform& pose_a, const PieceBounds& b, const btTransform& pose_b,
-           btScalar reach) {
+// cross products), then the pieces themselves along the line between the boxes' centres (their
+// support points, margins included). The test along an edge cross product L compares the
+// unnormalised projections with reach, not reach |L| (|L| <= 1): it may miss a separation, never
+// invent one.
+bool apart(const btConvexShape& piece_a, const PieceBounds& a, const btTransform& pose_a, const btConvexShape& piece_b,
+           const PieceBounds& b, const btTransform& pose_b, btScalar reach) {
   const btVector3 ca = pose_a * a.centre, cb = pose_b * b.centre;
   const btVector3 d = cb - ca;
   const btScalar sphere_reach = a.radius + b.radius + reach;
@@ -63,7 +65,11 @@ bool apart(const PieceBounds& a, const btTransform& pose_a, const PieceBounds& b
       if (btFabs(t[i2] * R[i1][j] - t[i1] * R[i2][j]) > ra + rb + reach) return true;
     }
   }
-  return false;
+  if (d.length2() == 0) return false;
+  const btVector3 n = d.normalized();
+  const btScalar a_max = (pose_a * piece_a.localGetSupportingVertex(pose_a.getBasis().transpose() * n)).dot(n);
+  const btScalar b_min = (pose_b * piece_b.localGetSupportingVertex(pose_b.getBasis().transpose() * -n)).dot(n);
+  return b_min - a_max > reach;
 }
 
 // The collision algorithm for two convex pieces of parts (hull or capsule children of the part
@@ -95,7 +101,8 @@ class CulledPiecePair : public btCollisionAlgorithm {
       const btScalar reach = btScalar(1.001) * (manifold->getContactBreakingThreshold() +
                                                result->m_closestPointDistanceThreshold) +
                              btScalar(1e-3) * (ba->radius + bb->radius);
-      if (apart(*ba, a->getWorldTransform(), *bb, b->getWorldTransform(), reach)) {
+      if (apart(static_cast<const btConvexShape&>(*a->getCollisionShape()), *ba, a->getWorldTransform(),
+                static_cast<const btConvexShape&>(*b->getCollisionShape()), *bb, b->getWorldTransform(), reach)) {
         result->setPersistentManifold(const_cast<btPersistentManifold*>(manifold));
         result->refreshContactPoints();
         return;
