@@ -704,6 +704,10 @@ Dataset Dataset::open(const std::string& directory, bool verify_hashes) {
   });
   const fs::path camera_path = root / "camera.json";
   d.camera_ = camera_from_json(read_json(camera_path), camera_path.string());
+  // fge gen writes the frames' size; without it camera() would claim a 0 x 0 camera for frames
+  // of another size (found by fuzz_dataset_camera: a camera.json of fx, fy, cx and cy only).
+  if (d.camera_.width <= 0) throw Error(json::describe(camera_path.string(), "width"), "missing: fge gen writes the frames' width");
+  if (d.camera_.height <= 0) throw Error(json::describe(camera_path.string(), "height"), "missing: fge gen writes the frames' height");
   return d;
 }
 

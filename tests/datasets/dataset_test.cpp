@@ -216,6 +216,9 @@ TEST(Dataset, MalformedValuesAreErrorsNamingTheFileAndKey) {
       {"test/000000/scene_gt.json", "parts", [](nlohmann::json& j) { j["0"] = 1; }},
       {"test/000000/scene_gt_info.json", "instance_id", [](nlohmann::json& j) { j["0"][0]["instance_id"] = true; }},
       {"test/000000/scene_gt_info.json", "px_count_visib", [](nlohmann::json& j) { j["0"][0]["px_count_visib"] = -3; }},
+      // fuzz_dataset_camera: without a size, Dataset::camera() claimed 0 x 0 for frames of another.
+      {"camera.json", "width", [](nlohmann::json& j) { j.erase("width"); j.erase("height"); }},
+      {"camera.json", "height", [](nlohmann::json& j) { j.erase("height"); }},
   };
   for (const Case& c : cases) {
     const fs::path dir = tmp / "case";
