@@ -65,7 +65,8 @@ if [ "$target" = "all" ]; then
     if run_one "$name"; then passed=$((passed + 1)); else failed=$((failed + 1)); fi
   done <"$list"
   echo "fuzz: $passed passed, $failed failed"
-  [ "$failed" -eq 0 ]
+  [ "$failed" -eq 0 ] && exit 0
+  exit 1
 fi
 grep -qx "$target" "$list" || { echo "fuzz: unknown target '$target' (scripts/fuzz.sh list)" >&2; exit 2; }
 run_one "$target"
