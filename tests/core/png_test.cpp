@@ -13,6 +13,7 @@
 
 #include "fge/core/error.h"
 #include "fge/core/png.h"
+#include "support/error_of.h"
 
 namespace {
 
@@ -54,12 +55,7 @@ TEST(Png, BadViewsAndPathsAreErrorsNamingThem) {
   const cv::Mat m = random_mat(4, 4, CV_8UC1, 1);
   fge::png::View v = fge::png::view_of(m);
   auto message = [](const fge::png::View& view) {
-    try {
-      fge::png::encode(view, "the image");
-    } catch (const fge::Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return fge::test_support::error_of([&] { fge::png::encode(view, "the image"); });
   };
   const std::vector<std::pair<const char*, void (*)(fge::png::View&)>> bad_views = {
       {"2 channels", [](fge::png::View& w) { w.channels = 2; }},

@@ -224,6 +224,8 @@ TEST(DepthIo, Bad_files_give_one_clear_error_naming_the_file) {
   const auto npy = scratch("mm.npy");
   write_npy(npy, "<f4", 1, 2, mm, sizeof mm);
   expect_error_naming([&] { load_depth(npy.string(), camera(2, 1), {}); }, npy.string(), "implausible");
+  // A .npy has no header check before decoding: its size is checked after, with the same message.
+  expect_error_naming([&] { load_depth(npy.string(), cam, {}); }, npy.string(), "is 2x1 but the camera file says 8x6");
   // Truncated .npy data, unsupported dtype, 3-D array.
   const auto trunc = scratch("trunc.npy");
   write_npy(trunc, "<f4", 2, 3, mm, sizeof mm);
