@@ -10,6 +10,7 @@
 
 #include "fge/core/error.h"
 #include "fge/core/random.h"
+#include "support/error_of.h"
 
 namespace fge::datasets {
 namespace {
@@ -128,13 +129,8 @@ TEST(Pile, ConfigFromJsonValidates) {
   EXPECT_EQ(ok.physics.max_steps, 50);
   const auto round_trip = pile_from_json(to_json(ok), "again");
   EXPECT_EQ(to_json(round_trip), to_json(ok));
-  auto error_of = [](const char* text) -> std::string {
-    try {
-      pile_from_json(nlohmann::json::parse(text), "config");
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
+  auto error_of = [](const char* text) {
+    return fge::test_support::error_of([&] { pile_from_json(nlohmann::json::parse(text), "config"); });
   };
   EXPECT_NE(error_of(R"({"count": 0})").find("config: count"), std::string::npos);
   EXPECT_NE(error_of(R"({"cuont": 3})").find("config: cuont"), std::string::npos);

@@ -14,6 +14,7 @@
 #include "fge/pipeline/gripper_type.h"
 #include "fge/pipeline/pipeline.h"
 #include "fge/pipeline/synthetic_scene.h"
+#include "support/error_of.h"
 
 namespace fge::pipeline {
 namespace {
@@ -75,13 +76,8 @@ TEST(TestOnlyGripperType, Is_registered_and_read_from_json_with_its_own_keys) {
   EXPECT_EQ(to_json(gripper_from_json(to_json(g), "again")), to_json(g));
   EXPECT_EQ(to_json(g).at("pad_spacing_mm"), 30.0);
   // Its own checks and the shared ones, naming the key.
-  auto error_of = [](nlohmann::json j) -> std::string {
-    try {
-      gripper_from_json(j, "dual.json");
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "no error";
+  auto error_of = [](const nlohmann::json& j) {
+    return fge::test_support::error_of([&] { gripper_from_json(j, "dual.json"); });
   };
   nlohmann::json j = dual_pad_json();
   j.erase("pad_spacing_mm");
