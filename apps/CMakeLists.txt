@@ -14,7 +14,7 @@ endmacro()
 
 fge_cli_command(cmd_render.cpp fge_raycast_sensor FGE_HAVE_RENDER_COMMAND)
 fge_cli_command(cmd_gen.cpp fge_datasets FGE_HAVE_GEN_COMMAND)
-fge_cli_command(cmd_demo.cpp fge_datasets FGE_HAVE_DEMO_COMMAND)
+fge_cli_command(cmd_demo.cpp fge_analysis FGE_HAVE_DEMO_COMMAND)  # judges its grasps
 fge_cli_command(cmd_merge.cpp fge_datasets FGE_HAVE_MERGE_COMMAND)
 fge_cli_command(cmd_compare.cpp fge_analysis FGE_HAVE_COMPARE_COMMAND)
 fge_cli_command(cmd_eval.cpp fge_analysis FGE_HAVE_EVAL_COMMAND)

@@ -22,11 +22,6 @@ const char* kind_name(WorkUnit::Kind k) {
   return "?";
 }
 
-template <class T>
-Json optional_json(const std::optional<T>& v) {
-  return v ? Json(*v) : Json(nullptr);
-}
-
 std::optional<double> optional_number(json::ObjectReader& r, const char* key) {
   const Json* v = r.find(key);
   if (!v || v->is_null()) return std::nullopt;
@@ -114,16 +109,6 @@ WorkUnit unit_from_json(const Json& j, const std::string& source, const std::str
 }
 
 }  // namespace
-
-Json to_json(const AnalyticScores& a) {
-  return {{"force_closure_mu", optional_json(a.force_closure_mu)},
-          {"antipodal_angle_deg", optional_json(a.antipodal_angle_deg)},
-          {"empty_closing_region", a.empty_closing_region},
-          {"closing_region_points", a.closing_region_points},
-          {"seal_score", optional_json(a.seal_score)},
-          {"wrench_score", optional_json(a.wrench_score)},
-          {"analytic_success", a.analytic_success}};
-}
 
 Json to_json(const AttemptRecord& a) {
   return {{"row", a.row},

@@ -1,6 +1,6 @@
 // `fge demo`: the main job on a built-in default. Piles parts into a bin by physics, renders the
-// pile with the structured-light sensor, and runs the grasp pipeline on that depth map for the
-// two-finger and the vacuum gripper.
+// pile with the structured-light sensor, runs the grasp pipeline on that depth map for the
+// two-finger and the vacuum gripper, and judges the best grasps against the pile's ground truth.
 
 #include <cmath>
 #include <filesystem>
@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "commands.h"
+#include "fge/analysis/judge.h"
 #include "fge/core/error.h"
 #include "fge/core/files.h"
 #include "fge/core/json.h"
@@ -35,7 +36,18 @@ struct DemoOptions {
   std::string kernel = "auto";
   std::uint64_t seed = 1;
   int count = datasets::PileConfig{}.count, scene = 0;
+  int judge = 3;  // grasps per gripper judged against the ground truth (0: none)
 };
+
+// The outcomes of judged grasps in one line: "single_pick, fail (the fingers closed on nothing)".
+std::string outcomes_line(const std::vector<analysis::Judgement>& judged) {
+  std::string line;
+  for (std::size_t r = 0; r < judged.size(); ++r) {
+    line += (r ? "; " : "") + std::string("rank ") + std::to_string(r + 1) + " " + analysis::to_string(judged[r].outcome);
+    if (!analysis::is_pick(judged[r].outcome)) line += " (" + judged[r].reason + ")";
+  }
+  return line;
+}
 
 void run_demo(const DemoOptions& o) {
   namespace fs = std::filesystem;
@@ -47,6 +59,7 @@ void run_demo(const DemoOptions& o) {
   }
   config.validate(o.config.empty() ? "fge demo" : o.config);
   if (o.scene < 0) throw Error("--scene", "must be 0 or more");
+  if (o.judge < 0 || o.judge > 1000) throw Error("--judge", "must be in [0, 1000] grasps per gripper");
   std::vector<pipeline::GripperDescription> grippers;
   std::vector<std::string> gripper_paths;
   for (const std::string& g : split_list(o.grippers)) {
@@ -60,7 +73,9 @@ void run_demo(const DemoOptions& o) {
 
   std::cerr << "fge demo: piling " << config.pile.count << " parts (" << o.parts << ") into the bin, seed " << config.seed
             << " ...\n";
-  const datasets::GeneratedScene scene = datasets::generate_scene(config, o.scene);
+  const std::vector<datasets::Part> models = datasets::make_models(config);
+  const datasets::GeneratedScene scene = datasets::generate_scene(config, models, o.scene);
+  const analysis::GroundTruthScene truth = analysis::ground_truth(config, models, scene);
   std::cerr << "fge demo: " << scene.pile.parts.size() << " parts at rest after " << scene.pile.steps
             << " physics steps; rendered " << scene.frame.camera.width << "x" << scene.frame.camera.height << "\n";
 
@@ -102,6 +117,19 @@ void run_demo(const DemoOptions& o) {
     doc["config"] = pipeline::to_json(pipeline_config);
     doc["reference_depth_mm"] = r.height_map.reference_depth_mm;
     doc["grasps"] = pipeline::grasps_to_json(r.grasps);
+    // Each of the first o.judge grasps on the untouched pile, as if it were the robot's one pick.
+    std::vector<analysis::Judgement> judged;
+    nlohmann::json judged_doc = nlohmann::json::array();
+    for (std::size_t g = 0; g < r.grasps.size() && g < std::size_t(o.judge); ++g) {
+      judged.push_back(analysis::judge_grasp(
+          truth, grippers[k],
+          analysis::grasp_in_world(r.grasps[g], scene.frame.camera, scene.frame.camera_pose, scene.frame.instance_id)));
+      judged_doc.push_back(analysis::to_json(judged.back()));
+      judged_doc.back()["rank"] = g + 1;
+    }
+    doc["judged"] = {{"note", "each grasp judged alone on the untouched pile's ground truth (fge eval's judge, "
+                              "default options): the outcome the robot's pick would have"},
+                     {"grasps", judged_doc}};
     json::write_file((dir / "grasps.json").string(), doc);
     pipeline::write_overlay(r, (dir / "overlay.png").string());
     std::cout << "fge demo: " << grippers[k].name << ": " << r.segmentation.candidates.size() << " candidates, "
@@ -109,6 +137,7 @@ void run_demo(const DemoOptions& o) {
     if (!r.grasps.empty())
       std::cout << "; best at pixel (" << r.grasps[0].x << ", " << r.grasps[0].y << "), theta " << r.grasps[0].theta
                 << " rad, score " << r.grasps[0].score;
+    if (!judged.empty()) std::cout << "\n  judged against the ground truth: " << outcomes_line(judged);
     std::cout << "\n  wrote " << (dir / "grasps.json").string() << " and " << (dir / "overlay.png").string() << "\n";
   }
 }
@@ -121,8 +150,10 @@ void add_demo_command(CLI::App& app) {
       "demo",
       "The main job on a built-in default: pile parts into a bin by rigid-body physics (Bullet), render\n"
       "the pile with the structured-light sensor (Embree; projector shadows, noise, 16-bit quantisation),\n"
-      "and find grasps on that depth map for each gripper. Writes DIR/frame/ (depth.png, camera.json,\n"
-      "workspace.png, instance ids, preview) and DIR/<gripper>/ (grasps.json, overlay.png).");
+      "find grasps on that depth map for each gripper, and judge the best --judge of them against the\n"
+      "pile's ground truth in simulation (as fge eval does: would the robot pick the part?). Writes\n"
+      "DIR/frame/ (depth.png, camera.json, workspace.png, instance ids, preview) and DIR/<gripper>/\n"
+      "(grasps.json with the judged outcomes, overlay.png).");
   cmd->add_option("--out", o->out, "Output directory")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the pile and the sensor noise")->capture_default_str();
   cmd->add_option("--count", o->count, "Parts in the pile")->capture_default_str();
@@ -132,6 +163,9 @@ void add_demo_command(CLI::App& app) {
   cmd->add_option("--config", o->config, "Dataset configuration JSON (as for fge gen); replaces --seed, --count, --parts");
   cmd->add_option("--grippers", o->grippers, "Gripper files or shipped names, comma-separated")->capture_default_str();
   cmd->add_option("--kernel", o->kernel, "Count kernel")->capture_default_str();
+  cmd->add_option("--judge", o->judge,
+                  "Grasps per gripper judged against the pile's ground truth, each alone on the untouched pile (0: none)")
+      ->capture_default_str();
   cmd->callback([o]() { run_demo(*o); });
 }
 

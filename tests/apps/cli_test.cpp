@@ -307,8 +307,22 @@ TEST(Cli, Demo_default_pile_gives_two_finger_grasps) {
   fs::remove_all(out);
   const Outcome r = fge("demo --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* gripper : {"two_finger", "vacuum"})
-    EXPECT_FALSE(nlohmann::json::parse(slurp(out / gripper / "grasps.json")).at("grasps").empty()) << gripper;
+  for (const char* gripper : {"two_finger", "vacuum"}) {
+    const nlohmann::json doc = nlohmann::json::parse(slurp(out / gripper / "grasps.json"));
+    EXPECT_FALSE(doc.at("grasps").empty()) << gripper;
+    // The first three grasps (--judge 3) judged against the pile's ground truth, in rank order.
+    const nlohmann::json& judged = doc.at("judged").at("grasps");
+    EXPECT_EQ(judged.size(), std::min<std::size_t>(3, doc.at("grasps").size())) << gripper;
+    for (std::size_t k = 0; k < judged.size(); ++k) {
+      EXPECT_EQ(judged[k].at("rank"), k + 1) << gripper;
+      const std::string outcome = judged[k].at("outcome");
+      EXPECT_TRUE(outcome == "single_pick" || outcome == "multiple_pick" || outcome == "fail" || outcome == "collision")
+          << gripper << ": " << outcome;
+      EXPECT_GE(judged[k].at("target_instance").get<int>(), 0) << gripper;
+      EXPECT_LE(judged[k].at("target_instance").get<int>(), 50) << gripper;
+      EXPECT_NE(r.out.find("rank " + std::to_string(k + 1) + " " + outcome), std::string::npos) << r.out;
+    }
+  }
 }
 
 TEST(Cli, Demo_piles_renders_and_grasps_reproducibly) {
@@ -326,6 +340,15 @@ TEST(Cli, Demo_piles_renders_and_grasps_reproducibly) {
     return nlohmann::json::parse(slurp(dir / "two_finger/grasps.json")).at("grasps").dump();
   };
   EXPECT_EQ(grasps(a), grasps(b));
+  const auto judged = [](const fs::path& dir) {
+    return nlohmann::json::parse(slurp(dir / "two_finger/grasps.json")).at("judged").dump();
+  };
+  EXPECT_EQ(judged(a), judged(b));
+  const fs::path c = scratch("demo_c");
+  fs::remove_all(c);
+  ASSERT_EQ(fge("demo --count 8 --seed 11 --judge 0 --out " + c.string()).status, 0);
+  EXPECT_TRUE(nlohmann::json::parse(slurp(c / "two_finger/grasps.json")).at("judged").at("grasps").empty());
+  expect_bad_input("demo --judge -1 --out " + a.string(), "--judge");
   expect_bad_input("demo --count 0 --out " + a.string(), "count");
   expect_bad_input("demo --parts unobtainium --out " + a.string(), "unobtainium");
 }

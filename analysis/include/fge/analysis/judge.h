@@ -204,6 +204,12 @@ std::string gripper_type_name(const pipeline::GripperDescription& gripper);
 Judgement judge_grasp(const GroundTruthScene& scene, const pipeline::GripperDescription& gripper,
                       const GraspToJudge& grasp, const JudgeOptions& options = {});
 
+// As JSON for output files. Analytic scores not computed are null. A judgement: outcome, reason,
+// target_instance (0 = none), lifted_instances (instance ids, ascending), analytic, hold,
+// sim_time_s, steps; parts_after is left out.
+nlohmann::json to_json(const AnalyticScores& scores);
+nlohmann::json to_json(const Judgement& judgement);
+
 // For agreement statistics: a pick is a single or multiple pick.
 inline bool is_pick(Outcome o) { return o == Outcome::single_pick || o == Outcome::multiple_pick; }
 

@@ -52,8 +52,7 @@ struct TrialRecords {
   std::vector<UnitResult> units{};    // sorted by unit index
 };
 
-// One attempt and its analytic scores as records.json holds them.
-nlohmann::json to_json(const AnalyticScores& scores);
+// One attempt as records.json holds it (its analytic scores: to_json in judge.h).
 nlohmann::json to_json(const AttemptRecord& attempt);
 
 // The deterministic raw results (records.json) and back. Throws fge::Error naming `source`.
