@@ -29,7 +29,7 @@ cmake --build "$build" -j2
 # (seen on 09e70ee):
 #   Regress.FreshlyGeneratedDatasetAgreesWithTheGoldenFile  its golden file holds gcc's piles;
 #   Cli.Demo_default_pile_gives_two_finger_grasps           clang's demo pile (seed 1) gives no
-#     two-finger grasp; gcc's gives 2 (over seeds 1-6 gcc's demo piles give 5, 0, 1, 5, 4, 0);
+#     two-finger grasp; gcc's gives 2 (over seeds 1-8 gcc's demo piles give 2, 1, 1, 2, 5, 2, 0, 0);
 #   Pile.NewFamiliesPileWithoutBlowingUp                    clang's pile of springs, T-fittings,
 #     strips and slugs has two parts 2.2 mm into each other (limit 0.5) and three parts turn
 #     0.13-0.32 rad when re-simulated in place: that pile is not at rest (issue 8's note).
