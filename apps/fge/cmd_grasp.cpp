@@ -163,6 +163,9 @@ void print_summary(const GraspOptions& o, const PipelineConfig& config, const Gr
     std::cout << "noise: not estimated (" << r.noise.message << ")";
   std::cout << "; tau " << r.segmentation.edge_threshold_mm << " mm, plane tolerance "
             << r.segmentation.plane_rms_tolerance_mm << " mm\n";
+  if (r.specks.islands > 0)
+    std::cout << "specks: " << r.specks.islands << " islands (" << r.specks.pixels
+              << " px) in front of all around them became unmeasured\n";
   if (!r.grasps.empty()) {
     const pipeline::Grasp& g = r.grasps.front();
     std::cout << "best: pixel (" << g.x << ", " << g.y << "), theta " << g.theta << " rad, score " << g.score
@@ -258,6 +261,11 @@ void add_grasp_command(CLI::App& app) {
   o->overrides.push_back([o = o.get()](C& c) {
     if (!o->range8.empty()) c.depth.range8 = parse_range(o->range8);
   });
+  config_flag(cmd, f, "--speck-max-px", [](C& c) -> auto& { return c.depth.speck_max_px; },
+              "Junk specks: islands of at most this many pixels in front of all around them become\n"
+              "unmeasured (0 = keep every pixel)");
+  config_flag(cmd, f, "--speck-min-aspect", [](C& c) -> auto& { return c.depth.speck_min_aspect; },
+              "Junk specks: how many of its own widths an island must stand in front of its surroundings");
   config_flag(cmd, f, "--reference-depth", [](C& c) -> auto& { return c.height_map.reference_depth_mm; },
               "Depth of the reference plane (bin floor), mm (0 = a high percentile of valid depth)");
   config_flag(cmd, f, "--working-distance", [](C& c) -> auto& { return c.working_distance_mm; },

@@ -246,7 +246,9 @@ nlohmann::json to_json(const DepthInputConfig& c) {
   return {{"depth_scale", c.depth_scale},
           {"range8_near_mm", c.range8.near_mm},
           {"range8_far_mm", c.range8.far_mm},
-          {"float_unit", c.float_unit}};
+          {"float_unit", c.float_unit},
+          {"speck_max_px", c.speck_max_px},
+          {"speck_min_aspect", c.speck_min_aspect}};
 }
 
 void from_json(const nlohmann::json& j, DepthInputConfig& c, const std::string& source) {
@@ -254,7 +256,9 @@ void from_json(const nlohmann::json& j, DepthInputConfig& c, const std::string& 
   r.read("depth_scale", c.depth_scale)
       .read("range8_near_mm", c.range8.near_mm)
       .read("range8_far_mm", c.range8.far_mm)
-      .read("float_unit", c.float_unit);
+      .read("float_unit", c.float_unit)
+      .read("speck_max_px", c.speck_max_px)
+      .read("speck_min_aspect", c.speck_min_aspect);
   r.finish();
 }
 

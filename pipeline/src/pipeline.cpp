@@ -60,6 +60,9 @@ void validate(const PipelineConfig& c) {
     throw Error("--depth-scale", "must be a positive number of mm per unit");
   if (c.depth.float_unit != "m" && c.depth.float_unit != "mm")
     throw Error("--depth-unit", "must be m or mm, not \"" + c.depth.float_unit + "\"");
+  if (c.depth.speck_max_px < 0) throw Error("--speck-max-px", "must be a number of pixels >= 0 (0 = no speck filter)");
+  if (!(c.depth.speck_min_aspect > 0) || !std::isfinite(c.depth.speck_min_aspect))
+    throw Error("--speck-min-aspect", "must be a positive ratio of a speck's step to its width");
   validate(c.noise);
   validate(c.container);
   validate(c.segmentation);
@@ -136,6 +139,8 @@ struct GraspPlanner::State {
   PipelineResult result;
   HeightMapScratch height_scratch;
   NoiseScratch noise_scratch;
+  SpeckScratch speck_scratch;
+  Image<float> despecked;  // the frame less its specks (when it has any)
   ContainerScratch container_scratch;
   Image<std::uint8_t> container_inside;
   SegmentationScratch segmentation_scratch;
@@ -168,22 +173,56 @@ PipelineResult GraspPlanner::release() {
   return out;
 }
 
-const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const CameraIntrinsics& camera_in,
+const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm_in, const CameraIntrinsics& camera_in,
                                          const Image<std::uint8_t>& workspace_mask) {
   const auto t0 = std::chrono::steady_clock::now();
   State& s = *state_;
   const PipelineConfig& config = s.config;
   PipelineResult& r = s.result;
-  if (depth_mm.empty()) throw Error("depth", "image has no pixels");
+  if (depth_mm_in.empty()) throw Error("depth", "image has no pixels");
   CameraIntrinsics camera = camera_in;
   if (camera.width == 0 && camera.height == 0) {
-    camera.width = depth_mm.width();
-    camera.height = depth_mm.height();
+    camera.width = depth_mm_in.width();
+    camera.height = depth_mm_in.height();
   }
-  if (camera.width != depth_mm.width() || camera.height != depth_mm.height())
-    throw Error("depth", "image is " + std::to_string(depth_mm.width()) + "x" + std::to_string(depth_mm.height()) +
+  if (camera.width != depth_mm_in.width() || camera.height != depth_mm_in.height())
+    throw Error("depth", "image is " + std::to_string(depth_mm_in.width()) + "x" + std::to_string(depth_mm_in.height()) +
                              " but the camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
   r.times = {};
+
+  // The noise, when something derives from it: an auto tolerance or the container search. Measured
+  // on the frame as it came (the speck filter's continuity derives from it).
+  auto t = std::chrono::steady_clock::now();
+  const bool search_container =
+      workspace_mask.empty() && config.segmentation.workspace.empty() && config.segmentation.workspace_auto;
+  if (search_container || !config.segmentation.edge_threshold_mm || !config.segmentation.plane_rms_tolerance_mm ||
+      !config.graspability.vacuum_max_plane_rms_mm) {
+    estimate_noise(depth_mm_in, camera, config.noise, r.noise, s.noise_scratch);
+  } else {
+    r.noise = NoiseEstimate{};
+    r.noise.message = "not needed: every tolerance is fixed and the workspace is given";
+  }
+  r.times.noise_ms = elapsed_ms(t);
+
+  // Junk specks become unmeasured, once, for every later stage (specks.h). The continuity is tau,
+  // fixed or by its auto rule at the noisiest depth (a larger continuity only joins more pixels
+  // into one region, and the step rule still decides).
+  t = std::chrono::steady_clock::now();
+  {
+    double sigma = 0.0;
+    if (r.noise.valid)
+      for (const NoiseBin& b : r.noise.bins) sigma = std::max(sigma, r.noise.sigma_at(b.depth_mm));
+    const double continuity = config.segmentation.edge_threshold_mm.value_or(
+        auto_edge_threshold_mm(sigma, r.noise.valid ? r.noise.quantisation_step_mm : 0.0));
+    r.specks = find_specks(depth_mm_in, camera, config.depth.speck_max_px, config.depth.speck_min_aspect, continuity,
+                           s.speck_scratch);
+  }
+  const bool despecked = !s.speck_scratch.removed.empty();
+  if (despecked) {
+    s.despecked = depth_mm_in;
+    for (int i : s.speck_scratch.removed) s.despecked.data()[i] = 0.0f;
+  }
+  const Image<float>& depth_mm = despecked ? s.despecked : depth_mm_in;
   make_height_map(depth_mm, config.height_map, r.height_map, s.height_scratch);
   // load_depth's plausibility rule for files, for every frame: depth in metres (or a 16-bit frame
   // decoded with the wrong scale) would otherwise be planned on as millimetres.
@@ -191,7 +230,7 @@ const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const Cam
     throw Error("depth", "median valid depth is " + std::to_string(r.height_map.median_depth_mm) +
                              " mm, which is implausible: depth must be in mm (metres? multiply by 1000; 16-bit? "
                              "check the depth scale)");
-  r.times.height_map_ms = elapsed_ms(t0);
+  r.times.height_map_ms = elapsed_ms(t);  // the speck filter included
   r.warnings.clear();
   {
     const double pixels = static_cast<double>(depth_mm.width()) * depth_mm.height();
@@ -201,19 +240,6 @@ const PipelineResult& GraspPlanner::plan(const Image<float>& depth_mm, const Cam
                            " % of the pixels have no measurement: the sensor saw little (out of its working range, "
                            "dark or specular material), or the depth unit or scale is wrong");
   }
-
-  // The noise, when something derives from it: an auto tolerance or the container search.
-  auto t = std::chrono::steady_clock::now();
-  const bool search_container =
-      workspace_mask.empty() && config.segmentation.workspace.empty() && config.segmentation.workspace_auto;
-  if (search_container || !config.segmentation.edge_threshold_mm || !config.segmentation.plane_rms_tolerance_mm ||
-      !config.graspability.vacuum_max_plane_rms_mm) {
-    estimate_noise(depth_mm, camera, config.noise, r.noise, s.noise_scratch);
-  } else {
-    r.noise = NoiseEstimate{};
-    r.noise.message = "not needed: every tolerance is fixed and the workspace is given";
-  }
-  r.times.noise_ms = elapsed_ms(t);
 
   // The workspace: given (mask, rectangle), the whole image, or the container found in the frame.
   t = std::chrono::steady_clock::now();
@@ -364,6 +390,7 @@ nlohmann::json result_to_json(const PipelineResult& r, const CameraIntrinsics& c
   doc["height_reference"] = r.height_map.reference;
   // The frame's noise and what the auto tolerances became ("auto" = derived from it).
   doc["noise"] = to_json(r.noise);
+  doc["specks"] = to_json(r.specks);
   auto used = [](const AutoMm& configured, double value) {
     return nlohmann::json{{"value", value}, {"source", configured ? "fixed" : "auto"}};
   };

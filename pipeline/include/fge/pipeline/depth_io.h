@@ -19,6 +19,11 @@ struct DepthInputConfig {
   WorkingRange range8{300.0, 400.0};
   // Float inputs (.npy, TIFF, EXR): "m" or "mm".
   std::string float_unit = "m";
+  // Junk specks (specks.h), removed before the height map: regions of at most speck_max_px pixels
+  // (0 = keep every pixel) standing in front of everything around them by more than speck_min_aspect
+  // times their own width.
+  int speck_max_px = 100;
+  double speck_min_aspect = 20.0;
 };
 
 nlohmann::json to_json(const DepthInputConfig& c);

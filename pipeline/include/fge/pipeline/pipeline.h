@@ -17,6 +17,7 @@
 #include "fge/pipeline/noise.h"
 #include "fge/pipeline/pose.h"
 #include "fge/pipeline/segmentation.h"
+#include "fge/pipeline/specks.h"
 #include "fge/pipeline/workspace.h"
 
 namespace fge::pipeline {
@@ -60,6 +61,7 @@ struct StageTimes {
 struct PipelineResult {
   HeightMap height_map;
   NoiseEstimate noise;  // the frame's own noise (auto tolerances derive from it)
+  SpeckFilter specks;   // the junk specks removed before the height map (specks.h)
   Container container;  // the auto workspace's search (found = false when it did not run)
   // Where candidates came from: "mask", "rectangle", "full", "container" (found), or
   // "full (no container: ...)" when the auto search found none.
