@@ -194,7 +194,7 @@ GraspsFile grasps_file_from_json(const nlohmann::json& j, const std::string& sou
   for (const char* key : {"fge_version", "command", "gripper", "pitch_mm", "gaussian_sigma_px", "orientations", "config",
                           "calibration", "reference_depth_mm", "valid_pixels", "regions", "candidates", "dataset_config",
                           "scene_index", "workspace", "workspace_pixels", "workspace_bounds", "warnings", "container",
-                          "height_reference", "noise", "front_end"})
+                          "height_reference", "noise", "specks", "front_end"})
     r.find(key);
   const nlohmann::json& grasps = r.at("grasps");
   if (!grasps.is_array()) throw Error(r.where("grasps"), "must be an array of grasps");

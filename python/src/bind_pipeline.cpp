@@ -76,6 +76,7 @@ PipelineResult light_copy(const PipelineResult& r) {
   o.height_map.model = r.height_map.model;
   o.height_map.reference = r.height_map.reference;
   o.noise = r.noise;
+  o.specks = r.specks;
   o.container = r.container;
   o.workspace_source = r.workspace_source;
   o.warnings = r.warnings;

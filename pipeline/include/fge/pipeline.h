@@ -20,5 +20,6 @@
 #include "fge/pipeline/pipeline.h"
 #include "fge/pipeline/pose.h"
 #include "fge/pipeline/segmentation.h"
+#include "fge/pipeline/specks.h"
 #include "fge/pipeline/synthetic_scene.h"
 #include "fge/pipeline/workspace.h"

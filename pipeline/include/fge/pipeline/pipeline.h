@@ -153,7 +153,7 @@ nlohmann::json candidates_to_json(const PipelineResult& result, const PipelineCo
 // grasps.json as `fge grasp` writes it, less the keys that describe the invocation (fge_version,
 // command, input), which the caller adds: camera, gripper, pitch_mm, gaussian_sigma_px, orientations, config,
 // calibration, reference_depth_mm, valid_pixels, regions, workspace, warnings, workspace_pixels,
-// workspace_bounds, container, height_reference, noise, front_end, candidates, grasps. The command line
+// workspace_bounds, container, height_reference, noise, specks, front_end, candidates, grasps. The command line
 // and the Python module both write it through here, so their documents cannot drift apart.
 nlohmann::json result_to_json(const PipelineResult& result, const CameraIntrinsics& camera,
                               const GripperDescription& gripper, const PipelineConfig& config,
