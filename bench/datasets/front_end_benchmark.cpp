@@ -82,11 +82,15 @@ void BM_FrontEndAuto(benchmark::State& state) {
   const Image<std::uint8_t> whole_frame;
   pipeline::Segmentation seg;
   pipeline::SegmentationScratch ss;
+  pipeline::SpeckScratch specks;
   const double pitch = 350.0 / f.camera.fx;
   bool found = false;
   for (auto _ : state) {
     pipeline::make_height_map(f.depth_mm, config.height_map, map, hs);
     pipeline::estimate_noise(f.depth_mm, f.camera, config.noise, noise, ns);
+    // The speck filter (the generated frame has none, so its cost is the search alone).
+    benchmark::DoNotOptimize(pipeline::find_specks(f.depth_mm, f.camera, config.depth.speck_max_px,
+                                                   config.depth.speck_min_aspect, 2.0, specks).islands);
     pipeline::find_container(ns.patches, noise.sigma_at(map.median_depth_mm), config.container, container, cs);
     found = container.found;
     if (found) {
@@ -124,6 +128,18 @@ void BM_FrontEndNoise(benchmark::State& state) {
   }
   state.counters["patches"] = static_cast<double>(s.ns.patches.size());
 }
+void BM_FrontEndSpecks(benchmark::State& state) {
+  const sensor::Frame& f = timing_scene().frame;
+  FrontEndStages s;
+  pipeline::SpeckScratch specks;
+  int islands = 0;
+  for (auto _ : state) {
+    islands = pipeline::find_specks(f.depth_mm, f.camera, s.config.depth.speck_max_px, s.config.depth.speck_min_aspect,
+                                    2.0, specks).islands;
+    benchmark::DoNotOptimize(specks.removed.data());
+  }
+  state.counters["islands"] = islands;
+}
 void BM_FrontEndContainer(benchmark::State& state) {
   FrontEndStages s;
   for (auto _ : state) {
@@ -149,6 +165,7 @@ void BM_FrontEndHeightsFromPlane(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FrontEndNoise)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_FrontEndSpecks)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_FrontEndContainer)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_FrontEndInside)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_FrontEndHeightsFromPlane)->Unit(benchmark::kMicrosecond)->UseRealTime();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <nlohmann/json.hpp>
@@ -42,32 +43,54 @@ SpeckFilter find_specks(const Image<float>& depth_mm, const CameraIntrinsics& ca
   const std::size_t n = static_cast<std::size_t>(W) * H;
   const float* z = depth_mm.data();
   const float c = static_cast<float>(continuity_mm);
-  // Seeds: a measured pixel with a measured 8-neighbour farther by more than c. Every speck has one
-  // (its nearest ring pixel is farther by more than the step, which is at least c). The 3 x 3 maximum
-  // of the measured depths (unmeasured as 0), rows first.
-  s.near_max.resize(n);
+  if (!(camera.fx > 0)) return out;
+  // Seeds: a measured pixel p with a measured 8-neighbour farther by more than max(c, k z_p),
+  // k = min_aspect / f_x. Every speck has one: at least one ring pixel q lies farther than the
+  // speck's farthest pixel by more than the step, and q borders some p of the speck, so
+  // z_q - z_p > step >= max(c, min_aspect x sqrt(px) x z_max / f_x) >= max(c, k z_p). Branch-free
+  // passes (they vectorise): the measured depths (unmeasured as 0), their 3-wide row maximum, then
+  // per row the 3 x 3 maximum and the seed test.
+  const float k = static_cast<float>(min_aspect / camera.fx);
+  s.near_max.resize(2 * n);
+  float* const clean = s.near_max.data();
+  float* const row_max = clean + n;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float v = z[i];
+    clean[i] = measured(v) ? v : 0.0f;
+  }
   for (int y = 0; y < H; ++y) {
-    const float* zr = z + static_cast<std::size_t>(y) * W;
-    float* m = s.near_max.data() + static_cast<std::size_t>(y) * W;
+    const float* __restrict cr = clean + static_cast<std::size_t>(y) * W;
+    float* __restrict m = row_max + static_cast<std::size_t>(y) * W;
+    m[0] = W > 1 ? std::max(cr[0], cr[1]) : cr[0];
+    for (int x = 1; x + 1 < W; ++x) m[x] = std::max(cr[x - 1], std::max(cr[x], cr[x + 1]));
+    if (W > 1) m[W - 1] = std::max(cr[W - 2], cr[W - 1]);
+  }
+  s.seeds.clear();
+  s.flags.assign(static_cast<std::size_t>(W) + 8, 0);  // 8 spare zero bytes for the word scan
+  for (int y = 0; y < H; ++y) {
+    const float* __restrict cr = clean + static_cast<std::size_t>(y) * W;
+    const float* __restrict m1 = row_max + static_cast<std::size_t>(y) * W;
+    const float* __restrict m0 = y > 0 ? m1 - W : m1;
+    const float* __restrict m2 = y + 1 < H ? m1 + W : m1;
+    std::uint8_t* __restrict flag = s.flags.data();
     for (int x = 0; x < W; ++x) {
-      const float l = x > 0 ? zr[x - 1] : 0.0f, r = x + 1 < W ? zr[x + 1] : 0.0f;
-      const float a = measured(l) ? l : 0.0f, b = measured(zr[x]) ? zr[x] : 0.0f, d = measured(r) ? r : 0.0f;
-      m[x] = std::max(a, std::max(b, d));
+      const float zp = cr[x];
+      const float nb = std::max(m0[x], std::max(m1[x], m2[x]));
+      flag[x] = (zp > 0.0f) & (nb - zp > std::max(c, k * zp));
+    }
+    for (int x = 0; x < W; x += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, flag + x, 8);
+      if (word == 0) continue;
+      for (int u = x; u < std::min(x + 8, W); ++u)
+        if (flag[u]) s.seeds.push_back(y * W + u);
     }
   }
   s.state.assign(n, kUnvisited);
-  for (int y = 0; y < H; ++y) {
-    const float* zr = z + static_cast<std::size_t>(y) * W;
-    const float* m0 = y > 0 ? s.near_max.data() + static_cast<std::size_t>(y - 1) * W : nullptr;
-    const float* m1 = s.near_max.data() + static_cast<std::size_t>(y) * W;
-    const float* m2 = y + 1 < H ? s.near_max.data() + static_cast<std::size_t>(y + 1) * W : nullptr;
-    for (int x = 0; x < W; ++x) {
-      const float zp = zr[x];
-      float nb = m1[x];
-      if (m0) nb = std::max(nb, m0[x]);
-      if (m2) nb = std::max(nb, m2[x]);
-      const std::size_t seed = static_cast<std::size_t>(y) * W + x;
-      if (!measured(zp) || !(nb - zp > c) || s.state[seed] != kUnvisited) continue;
+  for (const int seed_index : s.seeds) {
+    {
+      const std::size_t seed = static_cast<std::size_t>(seed_index);
+      if (s.state[seed] != kUnvisited) continue;
       // The seed's region, given up (kept) once larger than max_px or joined to an earlier region
       // that was (a region is visited whole, so meeting a kept pixel means it was too large).
       s.region.clear();
@@ -104,11 +127,9 @@ SpeckFilter find_specks(const Image<float>& depth_mm, const CameraIntrinsics& ca
         continue;
       }
       // The ring: the measured 8-neighbours outside the region, each once.
-      double sum = 0.0;
       float zmax = 0.0f;
       s.stack.clear();
       for (int i : s.region) {
-        sum += z[i];
         zmax = std::max(zmax, z[i]);
         const int px = i % W, py = i / W;
         for (int v = std::max(py - 1, 0); v <= std::min(py + 1, H - 1); ++v)
@@ -121,7 +142,7 @@ SpeckFilter find_specks(const Image<float>& depth_mm, const CameraIntrinsics& ca
           }
       }
       const double pixels = static_cast<double>(s.region.size());
-      const double width_mm = std::sqrt(pixels) * (sum / pixels) / camera.fx;
+      const double width_mm = std::sqrt(pixels) * zmax / camera.fx;
       const double step = std::max(continuity_mm, min_aspect * width_mm);
       int close = 0;  // ring pixels not farther by more than the step
       for (std::size_t k = 0; k < s.stack.size(); ++k) {

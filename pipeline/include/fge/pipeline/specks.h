@@ -12,7 +12,7 @@
 //  - at most DepthInputConfig::speck_max_px pixels (0 = no filter), and
 //  - its measured 8-neighbours outside it (its ring) farther than its farthest pixel by more than
 //    max(continuity_mm, speck_min_aspect x its width), width = sqrt(pixels) x depth / f_x (mm, at
-//    the region's mean depth): a solid object standing in a pile is not that many times taller
+//    the region's farthest depth): a solid object standing in a pile is not that many times taller
 //    than wide, while junk floats tens to thousands of widths in front of the surface behind it.
 //    A tenth of the ring (rounded down) may be nearer: junk borders other junk (on the ARC frame a
 //    40 px speck at 185 mm in a 605 mm surface has one junk pixel at 225 mm beside it).
@@ -43,7 +43,9 @@ nlohmann::json to_json(const SpeckFilter& f);
 
 struct SpeckScratch {
   std::vector<std::uint8_t> state;
-  std::vector<float> near_max;  // per pixel: the largest measured depth in its 3 x 3 neighbourhood
+  std::vector<float> near_max;  // the measured depths (else 0), then their 3-wide row maxima (2 x pixels)
+  std::vector<std::uint8_t> flags;  // one row's seed test
+  std::vector<int> seeds;           // the seeds, raster order
   std::vector<int> stack, region;
   std::vector<std::uint8_t> ring_state;
   std::vector<int> removed;     // after find_specks: the specks' pixels (y * width + x), raster order of regions
