@@ -45,6 +45,7 @@ void validate_common(const GripperDescription& g, const std::string& source) {
   } else if (!std::isfinite(g.contact_ratio) || !(g.contact_ratio > 0.0) || g.contact_ratio > 1.0) {
     throw Error(json::describe(source, "contact_ratio"), "must be in (0, 1], got " + fmt(g.contact_ratio));
   }
+  require_non_negative_mm(g.collision_margin_mm, "collision_margin_mm", source, 100.0);
   // 0 = the type's default; otherwise one full turn at most.
   if (!std::isfinite(g.period_rad) || g.period_rad < 0.0 || g.period_rad > 2.0 * std::numbers::pi + 1e-9)
     throw Error(json::describe(source, "period_rad"), "must be in (0, 2 pi], got " + fmt(g.period_rad));
@@ -82,10 +83,11 @@ double contact_width(const GripperRegions& regions) {
 
 // Half-size of a square that holds every shape at every angle, from a rotation-invariant bound
 // on their reach; throws before anything too large is allocated.
-int mask_bound(const GripperRegions& regions, double pitch_mm, int max_mask_px, const std::string& source) {
+int mask_bound(const GripperRegions& regions, double collision_margin_mm, double pitch_mm, int max_mask_px,
+               const std::string& source) {
   double reach = 0.0;
-  for (const auto* shapes : {&regions.contact, &regions.collision})
-    for (const GripperShape& s : *shapes) reach = std::max(reach, s.reach_mm());
+  for (const GripperShape& s : regions.contact) reach = std::max(reach, s.reach_mm());
+  for (const GripperShape& s : regions.collision) reach = std::max(reach, s.reach_mm() + collision_margin_mm);
   const double bound_px = reach / pitch_mm;
   // Loose pre-check before allocating the bound square (any mask reaches >= bound_px / sqrt 2).
   if (!(bound_px < max_mask_px))
@@ -95,9 +97,11 @@ int mask_bound(const GripperRegions& regions, double pitch_mm, int max_mask_px, 
 }
 
 // Maps every pixel centre of a (2R+1)^2 mask back into the gripper frame (mm) and asks whether
-// it lies in the region.
+// it lies in the region. A collision region (closed) is grown by `margin_mm`; the pixels the
+// margin adds give way to the contact region `exclude` (open), so the margin never takes a pixel
+// from the contact mask, and margin 0 is the bare region.
 kernels::Mask rasterise(const std::vector<GripperShape>& region, bool closed, int radius, double theta,
-                        double pitch_mm) {
+                        double pitch_mm, double margin_mm = 0.0, const std::vector<GripperShape>* exclude = nullptr) {
   const int side = 2 * radius + 1;
   kernels::Mask mask(side, side, 0);
   const double c = std::cos(theta), s = std::sin(theta);
@@ -114,6 +118,19 @@ kernels::Mask rasterise(const std::vector<GripperShape>& region, bool closed, in
           in = true;
           break;
         }
+      if (!in && margin_mm > 0.0) {
+        for (const GripperShape& shape : region)
+          if (shape.within(gx, gy, margin_mm)) {
+            in = true;
+            break;
+          }
+        if (in && exclude)
+          for (const GripperShape& shape : *exclude)
+            if (shape.contains(gx, gy, false)) {
+              in = false;
+              break;
+            }
+      }
       mask(x, y) = in ? 1 : 0;
     }
   }
@@ -168,7 +185,11 @@ int rasterise_orientations(const GripperModel& model, int bound, int max_mask_px
   const bool has_collision = !model.regions.collision.empty();
   for (double theta : model.thetas) {
     keep(contact, rasterise(model.regions.contact, false, bound, theta, model.pitch_mm));
-    if (has_collision) keep(collision, rasterise(model.regions.collision, true, bound, theta, model.pitch_mm));
+    if (has_collision) {
+      const double margin = model.description.collision_margin_mm;
+      keep(collision, rasterise(model.regions.collision, true, bound, theta, model.pitch_mm, margin,
+                                margin > 0.0 ? &model.regions.contact : nullptr));
+    }
   }
   return radius;
 }
@@ -259,6 +280,7 @@ GripperDescription gripper_from_json(const nlohmann::json& j, const std::string&
                                     " (it takes " + rule + ")");
   if (multi) r.read("contact_min_count", g.contact_min_count);
   else r.read("contact_ratio", g.contact_ratio);
+  r.read("collision_margin_mm", g.collision_margin_mm);
   if (r.has("period_rad")) {
     r.read("period_rad", g.period_rad);
     if (!(g.period_rad > 0.0)) throw Error(r.where("period_rad"), "must be positive, got " + fmt(g.period_rad));
@@ -283,6 +305,9 @@ nlohmann::json to_json(const GripperDescription& g) {
   find_gripper_type(g.type).write(g, j);
   if (g.target == TargetFunction::multi_finger) j["contact_min_count"] = g.contact_min_count;
   else j["contact_ratio"] = g.contact_ratio;
+  // A pad has no collision region: the margin is only recorded where it can matter.
+  if (g.target == TargetFunction::multi_finger || g.collision_margin_mm != GripperDescription::kDefaultCollisionMarginMm)
+    j["collision_margin_mm"] = g.collision_margin_mm;
   if (g.period_rad > 0.0) j["period_rad"] = g.period_rad;
   return j;
 }
@@ -310,7 +335,7 @@ GripperModel build_gripper_model(const GripperDescription& g, double pitch_mm, i
   if (model.regions.contact.empty()) throw Error(source, "its type gives it no contact region");
   model.contact_width_mm = contact_width(model.regions);
 
-  const int bound = mask_bound(model.regions, pitch_mm, max_mask_px, source);
+  const int bound = mask_bound(model.regions, g.collision_margin_mm, pitch_mm, max_mask_px, source);
   std::vector<kernels::Mask> contact, collision;
   const int radius = rasterise_orientations(model, bound, max_mask_px, source, contact, collision);
   finish_masks(model, radius, contact, collision, source);

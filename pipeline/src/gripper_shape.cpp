@@ -95,6 +95,42 @@ bool GripperShape::contains(double gx, double gy, bool closed) const {
   return false;
 }
 
+bool GripperShape::within(double gx, double gy, double margin_mm) const {
+  if (!(margin_mm > 0.0)) return contains(gx, gy, true);
+  const double px = gx - cx, py = gy - cy;
+  const double limit = margin_mm + kEdgeMm;
+  switch (kind) {
+    case Kind::box: {
+      const double u = px * cos_axis + py * sin_axis, v = -px * sin_axis + py * cos_axis;
+      return std::hypot(std::max(std::abs(u) - half_a, 0.0), std::max(std::abs(v) - half_b, 0.0)) <= limit;
+    }
+    case Kind::disk:
+      return std::hypot(px, py) - r_out <= limit;
+    case Kind::annulus: {
+      const double r = std::hypot(px, py);
+      return r - r_out <= limit && r_in - r <= limit;
+    }
+    case Kind::raster: {
+      // Any set picture pixel whose square comes within the margin of the point.
+      const RasterShape& m = *raster;
+      const double fu = gx / m.pitch_mm + m.cu, fv = -gy / m.pitch_mm + m.cv;  // picture coordinates
+      const double reach = margin_mm / m.pitch_mm + 0.5;
+      const int u0 = std::max(0, static_cast<int>(std::floor(fu - reach))),
+                u1 = std::min(m.bits.width() - 1, static_cast<int>(std::ceil(fu + reach)));
+      const int v0 = std::max(0, static_cast<int>(std::floor(fv - reach))),
+                v1 = std::min(m.bits.height() - 1, static_cast<int>(std::ceil(fv + reach)));
+      for (int v = v0; v <= v1; ++v)
+        for (int u = u0; u <= u1; ++u) {
+          if (!m.bits(u, v)) continue;
+          const double du = std::max(std::abs(fu - u) - 0.5, 0.0), dv = std::max(std::abs(fv - v) - 0.5, 0.0);
+          if (std::hypot(du, dv) * m.pitch_mm <= limit) return true;
+        }
+      return false;
+    }
+  }
+  return false;
+}
+
 double GripperShape::reach_mm() const {
   switch (kind) {
     case Kind::box: return std::hypot(cx, cy) + std::hypot(half_a, half_b);

@@ -218,6 +218,64 @@ TEST(GripperModel, Contact_and_collision_never_share_a_pixel) {
   }
 }
 
+// The collision margin: H_c holds the pixel centres within the margin of a finger (rounded
+// corners), never a pixel of the gap; 0 is the bare fingers.
+TEST(GripperModel, Collision_margin_grows_the_finger_footprints_but_not_into_the_gap) {
+  const double pitch = 0.5;
+  GripperDescription bare = two_finger(24, 10, 5);
+  bare.collision_margin_mm = 0.0;
+  GripperDescription grown = bare;
+  grown.collision_margin_mm = 0.6;
+  const GripperModel b = build_gripper_model(bare, pitch, 2);  // thetas 0, pi/2
+  const GripperModel m = build_gripper_model(grown, pitch, 2);
+  // Fingers at theta 0: |gx| in [12, 17] mm = [24, 34] px, |gy| <= 5 mm = 10 px.
+  EXPECT_TRUE(at(b.collision[0], 34, 0));
+  EXPECT_FALSE(at(b.collision[0], 35, 0));
+  EXPECT_TRUE(at(m.collision[0], 35, 0));    // 0.5 mm beyond the outer face
+  EXPECT_TRUE(at(m.collision[0], -35, 0));
+  EXPECT_FALSE(at(m.collision[0], 36, 0));   // 1.0 mm beyond
+  EXPECT_FALSE(at(b.collision[0], 30, 11));
+  EXPECT_TRUE(at(m.collision[0], 30, 11));   // 0.5 mm beside the finger
+  EXPECT_TRUE(at(m.collision[0], 30, -11));
+  EXPECT_FALSE(at(m.collision[0], 30, 12));
+  EXPECT_FALSE(at(m.collision[0], 35, 11));  // the corner is round: 0.71 mm away
+  EXPECT_TRUE(at(m.collision[0], 24, 11));   // beside the inner face, outside the gap
+  EXPECT_FALSE(at(m.collision[0], 23, 0));   // the gap stays contact
+  EXPECT_TRUE(at(m.contact[0], 23, 0));
+  EXPECT_EQ(set_offsets(m.contact[0]), set_offsets(b.contact[0]));
+  EXPECT_EQ(m.contact_area, b.contact_area);
+  // Every bare collision pixel stays one.
+  for (int i = 0; i < 2; ++i)
+    for (auto [dx, dy] : set_offsets(b.collision[i])) EXPECT_TRUE(at(m.collision[i], dx, dy)) << dx << "," << dy;
+  // The same at theta pi/2 (fingers along y).
+  EXPECT_TRUE(at(m.collision[1], 0, 35));
+  EXPECT_FALSE(at(b.collision[1], 0, 35));
+}
+
+TEST(GripperModel, Collision_margin_keeps_contact_and_collision_apart_for_every_type) {
+  const fs::path folder = fs::path(FGE_SOURCE_DIR) / "grippers";
+  std::vector<GripperDescription> grippers = {two_finger(24, 10, 5), three_finger(false), three_finger(true),
+                                              load_gripper((folder / "mask_pair.json").string())};
+  for (GripperDescription g : grippers) {
+    for (double pitch : {0.5, 0.55, 1.0}) {
+      g.collision_margin_mm = 0.0;
+      const GripperModel b = build_gripper_model(g, pitch, 8);
+      g.collision_margin_mm = 1.2 * pitch;  // more than a pixel: every region grows at every angle
+      const GripperModel m = build_gripper_model(g, pitch, 8);
+      for (int i = 0; i < m.orientations(); ++i) {
+        const std::string what = g.type + " pitch " + std::to_string(pitch) + " orientation " + std::to_string(i);
+        EXPECT_GT(count(m.collision[i]), count(b.collision[i])) << what;
+        EXPECT_EQ(count(m.contact[i]), count(b.contact[i])) << what;
+        for (auto [dx, dy] : set_offsets(b.collision[i])) EXPECT_TRUE(at(m.collision[i], dx, dy)) << what;
+        // The pixels the margin adds are never contact pixels (a three-finger opening gripper's
+        // bare finger corners do reach into its annulus; those stay as they were).
+        for (auto [dx, dy] : set_offsets(m.contact[i]))
+          if (!at(b.collision[i], dx, dy)) ASSERT_FALSE(at(m.collision[i], dx, dy)) << what;
+      }
+    }
+  }
+}
+
 TEST(GripperModel, Two_finger_at_theta_zero_closes_along_x) {
   const double pitch = 0.5;
   const GripperModel m = build_gripper_model(two_finger(24, 10, 5), pitch, 2);  // thetas 0, pi/2
@@ -535,6 +593,8 @@ TEST(GripperJson, Round_trips_through_to_json) {
   grippers.push_back(mask_pair_gripper({.contact_png = "/x/c.png", .collision_png = "", .mask_pitch_mm = 0.5}, 0, "pad"));
   grippers[1].contact_ratio = 0.8;
   grippers[0].contact_min_count = 3;
+  grippers[0].collision_margin_mm = 0.4;
+  grippers[2].collision_margin_mm = 0.0;
   for (const GripperDescription& g : grippers) {
     SCOPED_TRACE(g.type);
     const GripperDescription r = gripper_from_json(to_json(g), "roundtrip");
@@ -546,6 +606,7 @@ TEST(GripperJson, Round_trips_through_to_json) {
     EXPECT_DOUBLE_EQ(r.contact_ratio, g.contact_ratio);
     EXPECT_EQ(r.contact_min_count, g.contact_min_count);
     EXPECT_DOUBLE_EQ(r.period_rad, g.period_rad);
+    EXPECT_DOUBLE_EQ(r.collision_margin_mm, g.collision_margin_mm);
     if (g.type == "two_finger") {
       EXPECT_DOUBLE_EQ(two_finger_dimensions(r).opening_mm, two_finger_dimensions(g).opening_mm);
       EXPECT_DOUBLE_EQ(two_finger_dimensions(r).finger_thickness_mm, two_finger_dimensions(g).finger_thickness_mm);
@@ -610,6 +671,9 @@ TEST(GripperJson, Every_malformed_field_throws_naming_it) {
       {"negative period", with(tf, "period_rad", -1), "period_rad"},
       {"zero period", with(tf, "period_rad", 0), "period_rad"},
       {"period over a turn", with(tf, "period_rad", 7), "period_rad"},
+      {"negative collision margin", with(tf, "collision_margin_mm", -0.5), "collision_margin_mm"},
+      {"absurd collision margin", with(tf, "collision_margin_mm", 1e4), "collision_margin_mm"},
+      {"string collision margin", with(tf, "collision_margin_mm", "0.5"), "collision_margin_mm"},
       {"missing pad", without(vac, "pad_diameter_mm"), "pad_diameter_mm"},
       {"negative pad", with(vac, "pad_diameter_mm", -10), "pad_diameter_mm"},
       {"ratio above one", with(vac, "contact_ratio", 1.5), "contact_ratio"},
@@ -740,25 +804,27 @@ TEST(GripperExamples, Shipped_grippers_keep_their_json_record) {
   EXPECT_EQ(record("two_finger.json"),
             json::parse(R"({"name": "air_parallel_two_finger", "type": "two_finger", "target": "multi_finger",
                 "depth_mm": 8.0, "opening_mm": 24.0, "finger_width_mm": 10.0, "finger_thickness_mm": 5.0,
-                "contact_min_count": 1})"));
+                "contact_min_count": 1, "collision_margin_mm": 0.0})"));
   EXPECT_EQ(record("vacuum.json"),
             json::parse(R"({"name": "vacuum_pad_10mm", "type": "vacuum", "target": "vacuum", "depth_mm": 0.0,
                 "pad_diameter_mm": 10.0, "contact_ratio": 1.0})"));
   EXPECT_EQ(record("three_finger_closing.json"),
             json::parse(R"({"name": "three_finger_closing_20mm", "type": "three_finger_closing",
                 "target": "multi_finger", "depth_mm": 12.0, "opening_mm": 20.0, "finger_width_mm": 4.0,
-                "finger_thickness_mm": 3.0, "contact_min_count": 1})"));
+                "finger_thickness_mm": 3.0, "contact_min_count": 1, "collision_margin_mm": 0.0})"));
   EXPECT_EQ(record("three_finger_opening.json"),
             json::parse(R"({"name": "three_finger_opening_8mm", "type": "three_finger_opening",
                 "target": "multi_finger", "depth_mm": 5.0, "opening_mm": 8.0, "finger_width_mm": 3.0,
-                "finger_thickness_mm": 2.5, "contact_band_mm": 3.0, "contact_min_count": 1})"));
+                "finger_thickness_mm": 2.5, "contact_band_mm": 3.0, "contact_min_count": 1,
+                "collision_margin_mm": 0.0})"));
   json mask_pair = record("mask_pair.json");
   EXPECT_EQ(fs::path(mask_pair.at("contact_png").get<std::string>()), folder / "mask_pair_contact.png");
   EXPECT_EQ(fs::path(mask_pair.at("collision_png").get<std::string>()), folder / "mask_pair_collision.png");
   mask_pair.erase("contact_png");
   mask_pair.erase("collision_png");
   EXPECT_EQ(mask_pair, json::parse(R"({"name": "offset_jaw_mask_pair", "type": "mask_pair", "target": "multi_finger",
-                "depth_mm": 10.0, "mask_pitch_mm": 0.25, "contact_min_count": 1})"));
+                "depth_mm": 10.0, "mask_pitch_mm": 0.25, "contact_min_count": 1,
+                "collision_margin_mm": 0.0})"));
 }
 
 TEST(GripperExamples, Shipped_mask_pair_turns_its_plus_x_jaw_up_at_half_pi) {

@@ -56,6 +56,15 @@ struct GripperDescription {
   // multi-finger target: contact when T >= t_min (paper: "there is contact").
   int contact_min_count = 1;
 
+  // Clearance of the collision region, mm: H_c^i also holds every pixel whose centre lies within
+  // this distance of the collision shapes (grown by a disk, rounded corners), unless it is a pixel
+  // of the contact region H_t^i. Pixel centres sample the footprint, so a part reaching under a finger by
+  // less than a pixel can fall between them; the margin makes the planner keep that clearance.
+  // It changes the masks only (every kernel counts the same masks). The judge uses the real finger.
+  // Ignored by a gripper without a collision region. 0 = the bare shapes.
+  double collision_margin_mm = kDefaultCollisionMarginMm;
+  static constexpr double kDefaultCollisionMarginMm = 0.0;
+
   // Rotational symmetry period in radians, in (0, 2 pi]; 0 = the type's default (two-finger pi,
   // three-finger 2 pi / 3, vacuum and mask pair 2 pi). build_gripper_model stores the period it
   // used in GripperModel::description.

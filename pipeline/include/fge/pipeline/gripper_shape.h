@@ -42,6 +42,9 @@ struct GripperShape {
   // otherwise it does not (contact regions). A tolerance of 1e-9 mm makes points on an edge in
   // exact arithmetic decide alike at every angle. A raster ignores `closed`.
   bool contains(double gx, double gy, bool closed) const;
+  // Whether the point lies within `margin_mm` (>= 0) of the shape (closed): the shape grown by a
+  // disk of that radius (a box gets rounded corners). margin 0 is contains(gx, gy, true).
+  bool within(double gx, double gy, double margin_mm) const;
   // The farthest any point of the shape lies from the gripper origin (a bound for every angle).
   double reach_mm() const;
   // [min, max] of gx over the shape (its extent along the closing direction).
