@@ -1,7 +1,8 @@
 #pragma once
 // The judge's rigid-body world: datasets' PhysicsWorld (the one Bullet world: bin, parts with
 // their convex collision shapes and masses from their material; cm, kg, s inside Bullet) set up
-// the way the probe found grasping needs: 1 kHz, 20 solver iterations, two friction
+// the way the probe found grasping needs: 1 kHz, 100 solver iterations (the probe had 20:
+// too few for 1 g parts, JudgeOptions), two friction
 // directions, a friction anchor on every body. The judges add their gripper bodies and
 // constraints through it; it removes them before the world goes.
 //

@@ -110,15 +110,18 @@ const std::optional<Case>& case_for(const std::string& gripper_name, bool pile) 
 }
 
 // The pile benchmarks take JudgeOptions::dynamic_radius_mm as their argument (-1 = the default),
-// so the default is timed against other radii in the same run.
-void run(benchmark::State& state, const std::string& gripper_name, bool pile) {
+// so the default is timed against other radii in the same run; the _Iterations ones take
+// JudgeOptions::solver_iterations instead.
+void run(benchmark::State& state, const std::string& gripper_name, bool pile, bool iterations_arg = false) {
   const std::optional<Case>& c = case_for(gripper_name, pile);
   if (!c) {
     state.SkipWithError("no grasp of fge's on the pile reaches physics");
     return;
   }
   analysis::JudgeOptions options;
-  if (pile && state.range(0) >= 0) options.dynamic_radius_mm = double(state.range(0));
+  if (iterations_arg) options.solver_iterations = int(state.range(0));
+  else if (pile && state.range(0) >= 0) options.dynamic_radius_mm = double(state.range(0));
+  state.counters["solver_iterations"] = options.solver_iterations;
   state.counters["dynamic_radius_mm"] = options.dynamic_radius_mm;
   long long steps = 0;
   analysis::Outcome outcome = analysis::Outcome::fail;
@@ -137,12 +140,16 @@ void run(benchmark::State& state, const std::string& gripper_name, bool pile) {
 
 void BM_JudgeTwoFinger_LoneBox(benchmark::State& state) { run(state, "two_finger", false); }
 void BM_JudgeTwoFinger_Pile30(benchmark::State& state) { run(state, "two_finger", true); }
+void BM_JudgeTwoFinger_Pile30_Iterations(benchmark::State& state) { run(state, "two_finger", true, true); }
 void BM_JudgeVacuum_LoneBox(benchmark::State& state) { run(state, "vacuum", false); }
+void BM_JudgeVacuum_Pile30_Iterations(benchmark::State& state) { run(state, "vacuum", true, true); }
 void BM_JudgeVacuum_Pile30(benchmark::State& state) { run(state, "vacuum", true); }
 BENCHMARK(BM_JudgeTwoFinger_LoneBox)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_JudgeTwoFinger_Pile30)->Unit(benchmark::kMillisecond)->UseRealTime()->Arg(-1)->Arg(80)->Arg(40)->Arg(20);
+BENCHMARK(BM_JudgeTwoFinger_Pile30_Iterations)->Unit(benchmark::kMillisecond)->UseRealTime()->Arg(20)->Arg(100);
 BENCHMARK(BM_JudgeVacuum_LoneBox)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_JudgeVacuum_Pile30)->Unit(benchmark::kMillisecond)->UseRealTime()->Arg(-1)->Arg(80)->Arg(40)->Arg(20);
+BENCHMARK(BM_JudgeVacuum_Pile30_Iterations)->Unit(benchmark::kMillisecond)->UseRealTime()->Arg(20)->Arg(100);
 
 }  // namespace
 

@@ -112,6 +112,33 @@ TEST(TwoFingerJudge, Fingertips_below_the_floor_collide_with_the_bin) {
   EXPECT_NE(j.reason.find("the bin"), std::string::npos) << j.reason;
 }
 
+// A light thin part (the strip family: 60 x 6 x 1 mm aluminium, 1 g) between the fingers is held,
+// not squeezed through: with 20 solver iterations the 50 g fingers closed through it in all four
+// poses ("closed on nothing", both fingers touching it, 0.4 mm apart), the cause of most thin-part
+// failures in the trials; 50 iterations still failed the strip on its edge, 100 hold all four.
+TEST(TwoFingerJudge, Light_thin_strip_between_the_fingers_is_held) {
+  struct Pose {
+    const char* what;
+    double roll_deg, centre_z, tip_z;
+  };
+  for (const Pose& pose : {Pose{"on its long edge", 90, 3.0, 1.0}, Pose{"flat, pinched across its width", 0, 0.5, 0.3},
+                           Pose{"tilted 25 deg", 25, 1.8, 1.0}, Pose{"tilted 25 deg, low tips", 25, 1.8, 0.3}}) {
+    SCOPED_TRACE(pose.what);
+    GroundTruthScene s = scene_of({});
+    s.models.push_back(datasets::make_part(datasets::PartSpec{.kind = "strip"}));
+    ASSERT_LT(datasets::mass_kg(s.models[0]), 0.002);
+    datasets::PlacedPart p;
+    p.model = 0;
+    p.pose = Eigen::Isometry3f::Identity();
+    p.pose.linear() =
+        Eigen::AngleAxisf(float(pose.roll_deg * std::numbers::pi / 180), Eigen::Vector3f::UnitX()).toRotationMatrix();
+    p.pose.translation() = Eigen::Vector3f(0, 0, float(pose.centre_z));
+    s.parts.push_back(p);
+    const Judgement j = judge_grasp(s, two_finger(), top_down({0, 0, pose.tip_z}, kY, 1));
+    EXPECT_EQ(j.outcome, Outcome::single_pick) << j.reason;
+  }
+}
+
 TEST(TwoFingerJudge, Two_parts_side_by_side_in_the_gap_are_a_multiple_pick) {
   const GroundTruthScene s = scene_of({{30, 8, 16, {0, -4.2, 8}}, {30, 8, 16, {0, 4.2, 8}}});
   const Judgement j = judge_grasp(s, two_finger(), top_down({0, 0, 8}, kY));

@@ -139,7 +139,10 @@ struct JudgeOptions {
   double lift_acceleration_mm_s2 = 3000.0;
   double hold_time_s = 0.3;               // at the top, before the held parts are counted
   double time_step_s = 1.0 / 1000.0;      // 1 kHz: at 240 Hz fingers pass through a 3 mm bar
-  int solver_iterations = 20;
+  // 100, not the probe's 20: with 20 the 50 g fingers close through a 1 g, 1 mm strip or a 2 mm
+  // wire hook ("closed on nothing" with both fingers on it); 50 still fails a strip on its edge
+  // (judge_scenes_test, Light_thin_strip...; measured in the trials: analysis/README.md).
+  int solver_iterations = 100;
   // A part counts as lifted when its centre of mass ends this share of the lift height higher.
   double lifted_share = 0.5;
   // Parts further than this from the grasp point (bounding sphere) stay fixed in the physics
