@@ -29,14 +29,7 @@ fs::path scratch(const std::string& name) {
 }
 
 CameraIntrinsics camera(int w, int h, double scale = 0.1) {
-  CameraIntrinsics c;
-  c.fx = c.fy = 600;
-  c.cx = w / 2.0;
-  c.cy = h / 2.0;
-  c.width = w;
-  c.height = h;
-  c.depth_scale = scale;
-  return c;
+  return {.fx = 600, .fy = 600, .cx = w / 2.0, .cy = h / 2.0, .width = w, .height = h, .depth_scale = scale};
 }
 
 // A version 1.0 .npy file: the magic, the header dict (padded as numpy pads it) and the payload.

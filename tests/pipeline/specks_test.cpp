@@ -17,15 +17,7 @@ namespace fge::pipeline {
 namespace {
 
 constexpr int kW = 200, kH = 150;
-CameraIntrinsics camera() {
-  CameraIntrinsics c;
-  c.fx = c.fy = 600.0;
-  c.cx = kW / 2.0;
-  c.cy = kH / 2.0;
-  c.width = kW;
-  c.height = kH;
-  return c;
-}
+CameraIntrinsics camera() { return {.fx = 600, .fy = 600, .cx = kW / 2.0, .cy = kH / 2.0, .width = kW, .height = kH}; }
 
 // A floor at 400 mm with Gaussian noise, and square blocks of `side` px at depth z.
 Image<float> floor_frame(double sigma, std::uint32_t seed) {
