@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fge/core/error.h"
+#include "fge/core/json.h"
 #include "fge/core/stats.h"
 #include "fge/kernels/registry.h"
 
@@ -516,7 +517,6 @@ nlohmann::json to_json(const Mismatch& m) {
 }
 
 nlohmann::json to_json(const KernelComparison& k) {
-  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
   nlohmann::json mismatches = nlohmann::json::array();
   for (const Mismatch& m : k.mismatches) mismatches.push_back(to_json(m));
   return {{"kernel", k.kernel},
@@ -534,10 +534,10 @@ nlohmann::json to_json(const KernelComparison& k) {
           {"mismatches", mismatches},
           {"total_ms", k.total_ms},
           {"graspability_ms", k.graspability_ms},
-          {"median_ms", opt(k.median_ms)},
-          {"median_graspability_ms", opt(k.median_graspability_ms)},
-          {"x_naive", opt(k.x_naive)},
-          {"x_naive_graspability", opt(k.x_naive_graspability)}};
+          {"median_ms", json::or_null(k.median_ms)},
+          {"median_graspability_ms", json::or_null(k.median_graspability_ms)},
+          {"x_naive", json::or_null(k.x_naive)},
+          {"x_naive_graspability", json::or_null(k.x_naive_graspability)}};
 }
 
 nlohmann::json to_json(const CompareReport& r) {

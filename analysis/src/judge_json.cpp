@@ -3,16 +3,10 @@
 #include <nlohmann/json.hpp>
 
 #include "fge/analysis/judge.h"
+#include "fge/core/json.h"
 
 namespace fge::analysis {
-namespace {
-
-template <typename T>
-nlohmann::json or_null(const std::optional<T>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
-}  // namespace
+using json::or_null;
 
 nlohmann::json to_json(const AnalyticScores& a) {
   return {{"force_closure_mu", or_null(a.force_closure_mu)},

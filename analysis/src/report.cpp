@@ -293,17 +293,16 @@ std::string report_csv(const std::vector<TableRow>& rows) {
 
 Json rows_json(const std::vector<TableRow>& rows) {
   Json out = Json::array();
-  auto opt = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
   for (const TableRow& r : rows)
     out.push_back({{"family", r.family},
                    {"gripper", r.gripper},
                    {"variant", r.variant},
                    {"attempts", r.attempts},
-                   {"graspable_rate", opt(r.graspable_rate)},
+                   {"graspable_rate", json::or_null(r.graspable_rate)},
                    {"grasping_rate", r.grasping_rate},
                    {"multiple_rate", r.multiple_rate},
-                   {"success_rate", opt(r.success_rate)},
-                   {"success_rate_multiple", opt(r.success_rate_multiple)},
+                   {"success_rate", json::or_null(r.success_rate)},
+                   {"success_rate_multiple", json::or_null(r.success_rate_multiple)},
                    {"outcomes",
                     {{"single_pick", r.single},
                      {"multiple_pick", r.multiple},

@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <initializer_list>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -139,6 +140,12 @@ std::string_view choice_name(Enum value, const std::pair<std::string_view, Enum>
   for (const auto& [name, v] : names)
     if (v == value) return name;
   return "";
+}
+
+// A value that may be absent, as JSON: the value, or null.
+template <class T>
+nlohmann::json or_null(const std::optional<T>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
 }  // namespace fge::json
